@@ -48,7 +48,7 @@ from footsee.pipeline import evaluate_sessions, model_from_database, take_featur
 from footsee.recognition import RecognitionParams  # noqa: E402
 
 #: the paper's recognizer: one onset window, immediate commitment
-PAPER = RecognitionParams(onset_shifts=(0, 0), commit_ratio=1.0, max_defer=0)
+PAPER = RecognitionParams(onset_shifts=(0, 0), commit_ratio=1.0, max_defer=0, tempo_variants=())
 SHIFTS = (-2, 4)
 
 

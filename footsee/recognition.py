@@ -68,6 +68,7 @@ __all__ = [
     "quiet_template",
     "onset_frame",
     "onset_templates",
+    "tempo_variant",
     "build_model",
     "initial_state",
     "step",
@@ -159,6 +160,34 @@ class RecognitionParams:
         :func:`footsee.protocols.default_params` uses k = 3 for the
         cross-subject and train/test evaluations (``footsee evaluate
         --train-mocap/--test-mocap``; ``--label-neighbours`` overrides).
+    Tempo variants (beyond the paper)
+        ``tempo_variants``: rates ``r`` (default ``(0.8, 1.25)``); every
+        database take is added once per rate as performed ``r`` times as
+        fast (:func:`tempo_variant`: features resampled at ``i r``, the COP
+        velocity ``cop_dims`` times ``r``), so each action has onset (and
+        segment) templates at 0.8x, 1x and 1.25x its recorded tempo. The
+        paper warps only once an action plays; at the onset a user faster or
+        slower than the database meets templates whose look-ahead frames are
+        out of step with his (a kick's lift-off falls outside the window and
+        its weight shift reads as a weight transfer). The covariance, the
+        quiet model and the threshold come from the recorded takes alone;
+        events about a variant are told in its recorded take's clock
+        (``take_id`` the recorded take, ``take_frame`` times ``r``,
+        ``warp_rate`` starting at ``r``), so the avatar plays the recorded
+        motion at the user's tempo. ``()``: the recorded takes only. Measured
+        (hat matcher, other defaults as committed; HDM05 the sessions of
+        ``experiments/real_mocap.py`` through
+        :func:`footsee.protocols.run_protocol`): default benchmark 0.61 ->
+        0.67 (false alarms 3 -> 5); HDM05 same subject 0.585 -> 0.599
+        (footwork 0.756 -> 0.776, false alarms 26 -> 32), cross subject 0.357
+        -> 0.368 (footwork 0.571 -> 0.577). Other rates on the default
+        benchmark: (0.85, 1.18) 0.67, (0.75, 1.33) 0.69, (0.8, 0.9, 1.11,
+        1.25) 0.68, (0.7, 0.85, 1.18, 1.4) 0.69; but (0.75, 1.33) on HDM05
+        0.563 same subject (footwork 0.744), 0.361 cross: the wider pair
+        helps the synthetic subject, whose tempo differs by design, and not
+        the real performers, so the symmetric pair 0.8 = 1 / 1.25 stays. The
+        templates triple: the onset search and the model building take
+        about three times as long.
     Timewarp
         The rate ``r`` is database frames advanced per pad frame (a user at 0.7x
         the database speed gets r = 0.7). Every ``warp_interval`` frames the
@@ -266,6 +295,7 @@ class RecognitionParams:
     commit_ratio: float = 1.5
     max_defer: int = 12
     label_neighbours: int = 1
+    tempo_variants: tuple[float, ...] = (0.8, 1.25)
 
     def __post_init__(self) -> None:
         def need(cond: bool, msg: str) -> None:
@@ -305,6 +335,10 @@ class RecognitionParams:
         need(int(self.label_neighbours) == self.label_neighbours and self.label_neighbours >= 1,
              f"label_neighbours must be an int >= 1, got {self.label_neighbours}")
         object.__setattr__(self, "label_neighbours", int(self.label_neighbours))
+        tv = tuple(float(r) for r in self.tempo_variants)
+        need(all(np.isfinite(r) and r > 0 and r != 1.0 for r in tv) and len(set(tv)) == len(tv),
+             f"tempo_variants must be distinct positive rates other than 1, got {self.tempo_variants}")
+        object.__setattr__(self, "tempo_variants", tv)
         object.__setattr__(self, "cop_dims", tuple(int(c) for c in self.cop_dims))
         object.__setattr__(self, "onset_shifts", tuple(int(v) for v in sh))
         object.__setattr__(self, "max_defer", int(self.max_defer))
@@ -328,12 +362,13 @@ class RecognitionParams:
         d = asdict(self)
         d["cop_dims"] = list(self.cop_dims)
         d["onset_shifts"] = list(self.onset_shifts)
+        d["tempo_variants"] = list(self.tempo_variants)
         return d
 
 
 #: the fields a model's templates and matchers depend on (must agree between model and state)
 _MODEL_FIELDS = ("look_back", "look_ahead", "activity_quantile", "activity_threshold", "min_variance",
-                 "quiet_variance_floor", "matcher", "dtw_window", "cop_dims", "research_positions")
+                 "quiet_variance_floor", "matcher", "dtw_window", "cop_dims", "research_positions", "tempo_variants")
 
 
 @dataclass(frozen=True, eq=False)
@@ -447,6 +482,7 @@ class RecognitionModel:
     template_spans: np.ndarray | None = None
     offset_matchers: tuple[Matcher, ...] = ()
     offset_range: tuple[int, int] = (0, -1)
+    take_sources: tuple[tuple[str, float], ...] = ()
 
     @property
     def n_features(self) -> int:
@@ -455,6 +491,13 @@ class RecognitionModel:
     @property
     def quiet_index(self) -> int:
         return len(self.templates)
+
+    def source_of(self, take_id: str) -> tuple[str, float]:
+        """``(database take, its frames per frame of take_id)``: ``(take_id, 1.0)`` unless a tempo variant."""
+        for t, src in zip(self.takes, self.take_sources):
+            if t.take_id == take_id:
+                return src
+        return take_id, 1.0
 
     @property
     def threshold(self) -> float:
@@ -704,6 +747,45 @@ def onset_templates(database: Sequence[LabelledFeatures], quiet: QuietModel,
     return tuple(out)
 
 
+def _scaled_index(v: int, rate: float) -> int:
+    return int(np.floor(v / rate + 0.5))
+
+
+def tempo_variant(take: LabelledFeatures, rate: float, velocity_dims: Sequence[int] = (0, 1)) -> LabelledFeatures:
+    """The take as performed ``rate`` times as fast: frame ``i`` is the take at ``i * rate`` (beyond the paper).
+
+    Features are linearly interpolated at ``i * rate`` (``i = 0 ..
+    floor((T - 1) / rate)``), the velocity columns ``velocity_dims`` (the COP
+    velocity) multiplied by ``rate``; segment bounds (both clocks) are divided
+    by ``rate`` and rounded (half up), at least one frame long. The other
+    features are kept as they are (a faster squat's larger load swing is
+    not modelled). ``RecognitionParams.tempo_variants`` adds such copies of
+    every database take as templates; the take id is ``"<id>@x<rate>"``.
+
+    >>> t = LabelledFeatures("a", np.arange(5.0)[:, None] * [1.0, 1.0, 2.0])
+    >>> tempo_variant(t, 2.0).features.tolist()
+    [[0.0, 0.0, 0.0], [4.0, 4.0, 4.0], [8.0, 8.0, 8.0]]
+    """
+    r = float(rate)
+    if not (np.isfinite(r) and r > 0):
+        raise ValidationError(f"tempo_variant: rate must be a positive number, got {rate!r}")
+    x = take.features
+    T = x.shape[0]
+    q = np.arange(int(np.floor((T - 1) / r + 1e-9)) + 1) * r
+    y = _interp_rows(x, q)
+    dims = list(velocity_dims)
+    y[:, dims] *= r
+    Tn = y.shape[0]
+    segs = []
+    for sg in take.segments:
+        ps = min(_scaled_index(sg.pad_start, r), Tn - 1)
+        pe = max(ps + 1, _scaled_index(sg.pad_end, r))
+        ms = _scaled_index(sg.start, r)
+        me = max(ms + 1, _scaled_index(sg.end, r))
+        segs.append(replace(sg, start=ms, end=me, pad_start=ps, pad_end=pe))
+    return LabelledFeatures(f"{take.take_id}@x{r:g}", y, tuple(segs))
+
+
 def _cop_direction(windows: np.ndarray, variance: np.ndarray, weights: np.ndarray, dims) -> np.ndarray:
     """Hat-weighted mean of the whitened COP velocity of windows (..., L, D) -> (..., 2)."""
     scale = np.sqrt(inverse_variance(variance))[list(dims)]
@@ -736,6 +818,9 @@ def build_model(database: Iterable[LabelledFeatures], params: RecognitionParams 
     if not np.any(var > 0):
         raise ValidationError("every feature dimension is constant over the database")
     quiet = quiet_model(db, var, params)
+    # the metric and quiet standing come from the recorded takes; tempo variants add templates only
+    sources = tuple((t.take_id, 1.0) for t in db) + tuple((t.take_id, r) for r in params.tempo_variants for t in db)
+    db = db + tuple(tempo_variant(t, r, params.cop_dims) for r in params.tempo_variants for t in db)
     l, k = params.look_back, params.look_ahead
     w = hat_weights(l, k)
     templates = onset_templates(db, quiet, params)
@@ -788,7 +873,7 @@ def build_model(database: Iterable[LabelledFeatures], params: RecognitionParams 
     for a in (var, w, cop, inv, qinv, quiet.mean, quiet.variance):
         a.setflags(write=False)
     return RecognitionModel(params, var, quiet, db, tuple(acts), templates, qwin, w, m, rm, rindex, cop, inv, qinv,
-                            pm, spans, omatchers, orange)
+                            pm, spans, omatchers, orange, sources)
 
 
 # ---------------------------------------------------------------------------------------
@@ -1145,7 +1230,21 @@ def step(state: RecognizerState, x_new) -> tuple[RecognizerState, tuple[Event, .
     i = state.n - 1 - p.look_ahead
     if i < 0:
         return state, ()
-    return _decide(state, i)
+    state, events = _decide(state, i)
+    if p.tempo_variants and events:
+        events = tuple(_in_source_clock(m, e) for e in events)
+    return state, events
+
+
+def _in_source_clock(model: RecognitionModel, ev: Event) -> Event:
+    """An event about a tempo variant, told in its recorded take's clock (take id, frame, warp rate)."""
+    if ev.take_id is None:
+        return ev
+    src, r = model.source_of(ev.take_id)
+    if r == 1.0:
+        return ev
+    return replace(ev, take_id=src, take_frame=None if ev.take_frame is None else float(ev.take_frame) * r,
+                   warp_rate=float(ev.warp_rate) * r)
 
 
 def finish(state: RecognizerState) -> tuple[RecognizerState, tuple[Event, ...]]:

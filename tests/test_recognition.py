@@ -32,6 +32,7 @@ from footsee.recognition import (
     label_scores,
     recognize,
     step,
+    tempo_variant,
     window_distance,
 )
 from footsee.synth.streams import synthetic_feature_stream
@@ -196,8 +197,10 @@ def test_quiet_template_and_onsets(model, database):
     q = quiet_template(model.quiet.mean, 6, 10)
     assert q.shape == (17, 10)
     np.testing.assert_array_equal(q, np.tile(model.quiet.mean, (17, 1)))
-    assert len(model.templates) == 2 * len(LABELS)
-    for t in model.templates:
+    recorded = [t for t in model.templates if t.take_index < len(database)]  # the rest: tempo variants
+    assert len(recorded) == 2 * len(LABELS)
+    assert len(model.templates) == (1 + len(model.params.tempo_variants)) * len(recorded)
+    for t in recorded:
         act = model.activity[t.take_index]
         seg = database[t.take_index].segments[t.segment_index]
         assert t.label == seg.label and seg.pad_start <= t.onset < seg.pad_end
@@ -384,7 +387,7 @@ def test_params_and_inputs_validated(model, database):
 # onset alignment tolerance and deferred commitment (beyond the paper)
 # ---------------------------------------------------------------------------------------
 #: the paper's recognizer whatever the defaults: one onset window, immediate commitment
-PAPER = RecognitionParams(onset_shifts=(0, 0), commit_ratio=1.0, max_defer=0)
+PAPER = RecognitionParams(onset_shifts=(0, 0), commit_ratio=1.0, max_defer=0, tempo_variants=())
 
 
 def _paper_model(database):
@@ -670,3 +673,64 @@ def test_label_neighbours_voting_recovers_the_actions(model, world):
     assert starts and all(e.runner_up != e.label for e in starts)
     with pytest.raises(ValidationError, match="label_neighbours"):
         RecognitionParams(label_neighbours=0)
+
+
+# ---------------------------------------------------------------------------------------
+# tempo variants (beyond the paper): templates of the database performed faster or slower
+# ---------------------------------------------------------------------------------------
+def test_tempo_variant_resamples_features_velocities_and_segments():
+    i = np.arange(11.0)
+    t = LabelledFeatures("a", np.column_stack([i, -i, i ** 2]), (Segment("kick/left/high", 10, 40, 2, 8),))
+    fast = tempo_variant(t, 2.0)  # frame n is the take at 2n: 0, 2, .., 10
+    assert fast.take_id == "a@x2" and fast.n_frames == 6
+    n = np.arange(6.0)
+    np.testing.assert_allclose(fast.features[:, 2], (2 * n) ** 2)        # sampled, not scaled
+    np.testing.assert_allclose(fast.features[:, :2], 2.0 * np.column_stack([2 * n, -2 * n]))  # velocity x rate
+    s = fast.segments[0]
+    assert (s.label, s.start, s.end, s.pad_start, s.pad_end) == ("kick/left/high", 5, 20, 1, 4)
+    slow = tempo_variant(t, 0.5)  # frame n at n / 2: linear interpolation between frames
+    assert slow.n_frames == 21
+    assert slow.features[1, 2] == pytest.approx(0.5) and slow.features[3, 2] == pytest.approx(2.5)
+    np.testing.assert_allclose(slow.features[:, 0], 0.5 * np.arange(21) / 2)
+    assert (slow.segments[0].pad_start, slow.segments[0].pad_end) == (4, 16)
+    with pytest.raises(ValidationError, match="rate"):
+        tempo_variant(t, 0.0)
+
+
+def test_tempo_variants_add_templates_but_keep_the_metric_and_quiet_model(database):
+    m0 = build_model(database, RecognitionParams(tempo_variants=()))
+    m1 = build_model(database, RecognitionParams(tempo_variants=(0.8, 1.25)))
+    np.testing.assert_array_equal(m0.variance, m1.variance)
+    np.testing.assert_array_equal(m0.quiet.mean, m1.quiet.mean)
+    np.testing.assert_array_equal(m0.quiet.variance, m1.quiet.variance)
+    assert m0.threshold == m1.threshold
+    assert len(m1.templates) == 3 * len(m0.templates) and len(m1.takes) == 3 * len(database)
+    assert m1.source_of("db1@x1.25") == ("db1", 1.25) and m1.source_of("db0") == ("db0", 1.0)
+    for bad in ((1.0,), (0.8, 0.8), (-1.2,)):
+        with pytest.raises(ValidationError, match="tempo_variants"):
+            RecognitionParams(tempo_variants=bad)
+    with pytest.raises(ValidationError, match="tempo_variants"):
+        initial_state(m1, RecognitionParams(tempo_variants=()))  # a template-defining setting
+
+
+def test_a_faster_user_is_matched_to_the_variant_and_told_in_the_recorded_clock(database):
+    m1 = build_model(database, RecognitionParams(tempo_variants=(0.8, 1.25)))
+    user = tempo_variant(database[0], 1.25)  # the first database take performed 1.25x as fast
+    events = recognize(m1, user.features)
+    assert not [e for e in events if e.take_id is not None and "@" in e.take_id]
+    onsets = {(t.take_id, t.segment_index): t for t in m1.templates}
+    exact = 0
+    for k, seg in enumerate(user.segments):
+        if seg.is_quiet:
+            continue
+        e = _first_decision(events, seg)
+        assert e is not None and e.kind == "start" and e.label == seg.label
+        assert e.take_id in ("db0", "db1") and e.warp_rate == 1.25  # a 1.25x variant, told in the recorded clock
+        tmpl = onsets[("db0@x1.25", k)]
+        if e.frame == tmpl.onset:  # triggered at the variant's own onset: its window, distance 0
+            exact += 1
+            assert e.take_id == "db0" and e.distance == pytest.approx(0.0, abs=1e-9)
+            assert e.take_frame == pytest.approx(tmpl.onset * 1.25)
+            src = database[0].segments[k]
+            assert src.pad_start - 0.5 * 1.25 <= e.take_frame < src.pad_end  # bounds rounded in the variant clock
+    assert exact >= 6

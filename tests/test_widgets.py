@@ -265,6 +265,7 @@ def test_explorer_k_slider_rebuilds_the_model(explorer):
     explorer.widget()
     c = explorer.controls
     c.look_ahead.value, c.look_back.value = 10, 6
+    explorer.set_params(threshold=c.threshold.value)  # the slider's (rounded) value, whatever ran before
     r10 = explorer.result
     m10 = explorer.model()
     c.look_ahead.value = 5
