@@ -80,8 +80,10 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         print("evaluate: give --db DB --sessions S1 [S2 ...], or --mocap DIR --protocol same-subject, "
               "or --train-mocap DIR --test-mocap DIR", file=sys.stderr)
         return 2
+    tv = getattr(args, "tempo_variants", None)
     rp = RecognitionParams(look_back=args.look_back, look_ahead=args.look_ahead,
-                           activity_threshold=args.threshold)
+                           activity_threshold=args.threshold,
+                           **({} if tv is None else {"tempo_variants": tuple(tv)}))
     db = load_database(args.db)
     sessions = [load_database(s) for s in args.sessions]
     model = model_from_database(db, rp, matcher=args.matcher)
@@ -118,7 +120,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="activity threshold (default: the chi-square 0.999 quantile, one dof per feature: "
                         "32.91 for the 12 default features)")
     e.add_argument("--matcher", default=None, help="hat (default), dtw or frame")
-    from .cli_evaluate import add_mocap_arguments
+    from .cli_evaluate import TEMPO_VARIANTS_HELP, add_mocap_arguments
+
+    e.add_argument("--tempo-variants", type=float, nargs="*", default=None, metavar="RATE", help=TEMPO_VARIANTS_HELP)
 
     add_mocap_arguments(e)
     e.set_defaults(func=_cmd_evaluate)
@@ -140,8 +144,14 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .errors import FootSeeError
+
     args = build_parser().parse_args(argv)
-    return int(args.func(args) or 0)
+    try:
+        return int(args.func(args) or 0)
+    except FootSeeError as exc:  # bad input: one clear line, no traceback
+        print(f"footsee {args.command}: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

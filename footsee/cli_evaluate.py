@@ -29,6 +29,10 @@ def _has(parser: argparse.ArgumentParser, option: str) -> bool:
     return option in parser._option_string_actions  # noqa: SLF001 - argparse has no public query
 
 
+TEMPO_VARIANTS_HELP = ("database takes also as performed RATE times as fast (default 0.8 1.25; the option "
+                       "alone: the recorded takes only, as the paper)")
+
+
 def add_mocap_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Add the real-mocap options to an ``evaluate`` parser (options it already has are kept)."""
     g = parser.add_argument_group("real mocap (instead of --db/--sessions)")
@@ -54,6 +58,9 @@ def add_mocap_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentPar
         g.add_argument("--json", type=Path, default=None, help="write the results as JSON")
     if not _has(parser, "--matcher"):
         g.add_argument("--matcher", default=None, help="hat (default), dtw or frame")
+    if not _has(parser, "--tempo-variants"):
+        g.add_argument("--tempo-variants", type=float, nargs="*", default=None, metavar="RATE",
+                       help=TEMPO_VARIANTS_HELP)
     return parser
 
 
@@ -82,7 +89,8 @@ def run_mocap_evaluation(args: argparse.Namespace) -> int:
     ``args`` needs ``mocap`` / ``protocol`` or ``train_mocap`` / ``test_mocap``,
     and may have ``labels``, ``transform``, ``no_mirror``, ``seed``,
     ``workers``, ``json``, ``matcher``, ``look_back``, ``look_ahead``,
-    ``threshold`` (as ``footsee evaluate`` defines them).
+    ``threshold``, ``label_neighbours``, ``tempo_variants`` (as ``footsee
+    evaluate`` defines them).
     """
     from dataclasses import replace
 
@@ -110,6 +118,9 @@ def run_mocap_evaluation(args: argparse.Namespace) -> int:
         ln = getattr(args, "label_neighbours", None)
         if ln is not None:
             kw["label_neighbours"] = ln
+        tv = getattr(args, "tempo_variants", None)
+        if tv is not None:
+            kw["tempo_variants"] = tuple(tv)
         rparams = replace(default_params(protocol), matcher=matcher, **kw)
         rules = load_label_rules(getattr(args, "labels", None))
         mirror = not getattr(args, "no_mirror", False)

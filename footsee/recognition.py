@@ -175,19 +175,25 @@ class RecognitionParams:
         (``take_id`` the recorded take, ``take_frame`` times ``r``,
         ``warp_rate`` starting at ``r``), so the avatar plays the recorded
         motion at the user's tempo. ``()``: the recorded takes only. Measured
-        (hat matcher, other defaults as committed; HDM05 the sessions of
-        ``experiments/real_mocap.py`` through
-        :func:`footsee.protocols.run_protocol`): default benchmark 0.61 ->
-        0.67 (false alarms 3 -> 5); HDM05 same subject 0.585 -> 0.599
-        (footwork 0.756 -> 0.776, false alarms 26 -> 32), cross subject 0.357
-        -> 0.368 (footwork 0.571 -> 0.577). Other rates on the default
-        benchmark: (0.85, 1.18) 0.67, (0.75, 1.33) 0.69, (0.8, 0.9, 1.11,
-        1.25) 0.68, (0.7, 0.85, 1.18, 1.4) 0.69; but (0.75, 1.33) on HDM05
-        0.563 same subject (footwork 0.744), 0.361 cross: the wider pair
-        helps the synthetic subject, whose tempo differs by design, and not
-        the real performers, so the symmetric pair 0.8 = 1 / 1.25 stays. The
-        templates triple: the onset search and the model building take
-        about three times as long.
+        (hat matcher, other defaults as committed): default benchmark 0.61 ->
+        0.67 (false alarms 3 -> 5; DTW matcher 0.63 -> 0.70); HDM05
+        (``figures/real_mocap_table.csv``) same subject 0.578 -> 0.588
+        (footwork 0.750 -> 0.756, false alarms 38 -> 40), cross subject 0.354
+        -> 0.357 (footwork 0.551 -> 0.577); DTW same subject 0.588 -> 0.603
+        (footwork 0.782 -> 0.756), cross 0.350 -> 0.368. Other rates on the
+        default benchmark: (0.85, 1.18) 0.67, (0.75, 1.33) 0.69, (0.8, 0.9,
+        1.11, 1.25) 0.68, (0.7, 0.85, 1.18, 1.4) 0.69; on cached HDM05
+        sessions (0.75, 1.33) lowered the same-subject rate (0.585 -> 0.563,
+        footwork 0.756 -> 0.744) where (0.8, 1.25) raised it (-> 0.599 /
+        0.776). The wider pairs help the synthetic test performer, who is
+        1.2x slower than the database's by design, not the real performers,
+        so the symmetric pair 0.8 = 1 / 1.25 stays. With the variants a
+        higher activity threshold helps the default benchmark (50: 0.73, 100:
+        0.69; ``figures/sweep_threshold.csv``) but not HDM05 (50: same
+        subject 0.599 -> 0.567, cross unchanged, cached sessions), so the
+        chi-square default stays. The templates triple:
+        the onset search and the model building take about three times as
+        long (the per-frame figures: ``benchmarks/bench_recognition.py``).
     Timewarp
         The rate ``r`` is database frames advanced per pad frame (a user at 0.7x
         the database speed gets r = 0.7). Every ``warp_interval`` frames the
@@ -759,7 +765,8 @@ def tempo_variant(take: LabelledFeatures, rate: float, velocity_dims: Sequence[i
     velocity) multiplied by ``rate``; segment bounds (both clocks) are divided
     by ``rate`` and rounded (half up), at least one frame long. The other
     features are kept as they are (a faster squat's larger load swing is
-    not modelled). ``RecognitionParams.tempo_variants`` adds such copies of
+    not modelled; a compressed COP velocity, the protocols' ``coplog``
+    transform, is scaled only approximately). ``RecognitionParams.tempo_variants`` adds such copies of
     every database take as templates; the take id is ``"<id>@x<rate>"``.
 
     >>> t = LabelledFeatures("a", np.arange(5.0)[:, None] * [1.0, 1.0, 2.0])

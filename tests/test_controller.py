@@ -563,3 +563,21 @@ def test_accepts_a_pipeline_model_with_normalization(db, take):
     run = C.run(db, bundle, frames)
     want = recognize(bundle.recognition, bundle.vectors(extract_features(frames, params=bundle.features)))
     assert [d.event for d in run.decisions] == want
+
+
+def test_cli_evaluate_tempo_variants_and_a_bad_rate(tmp_path, db, take, capsys):
+    import json
+
+    from footsee.cli import main
+    from footsee.database import Database
+
+    db_path = db.save(tmp_path / "db.fsdb")
+    s_path = Database((take,), name="s").save(tmp_path / "s.fsdb")
+    out = tmp_path / "e.json"
+    assert main(["evaluate", "--db", str(db_path), "--sessions", str(s_path), "--tempo-variants", "--json",
+                 str(out)]) == 0
+    assert json.loads(out.read_text())["params"]["tempo_variants"] == []
+    capsys.readouterr()
+    assert main(["evaluate", "--db", str(db_path), "--sessions", str(s_path), "--tempo-variants", "0.8", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "tempo_variants" in err and "Traceback" not in err

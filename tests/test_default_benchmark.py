@@ -47,9 +47,10 @@ def test_default_data_follows_the_protocol(default_data):
     assert abs(TEST_SUBJECT.tempo / DATABASE_SUBJECT.tempo - 1) >= 0.15
 
 
-@pytest.mark.xfail(strict=True, reason="open (recognition issue): measured 0.61 on the default benchmark (paper: ~0.80, "
+@pytest.mark.xfail(strict=True, reason="open (recognition issue): measured 0.67 on the default benchmark (paper: ~0.80, "
                    "same subject); offline with perfect segmentation the features reach 0.38 / 0.58 (onset window "
-                   "k = 10 / 22) and 0.70 with the whole segment (figures/recognition_ceiling.csv)")
+                   "k = 10 / 22) and 0.70 with the whole segment (figures/recognition_ceiling.csv); most errors "
+                   "left are kick and punch extents")
 def test_recognition_rate_reaches_the_papers(result):
     print()
     print(result.by_class().to_string())

@@ -183,6 +183,9 @@ def test_tiny_cross_subject_run_through_the_cli(hdm05_dir, tmp_path):
     assert d["params"]["train_performers"] == ["bd"] and d["params"]["test_performers"] == ["bk"]
     assert d["params"]["matcher"] == "frame" and d["params"]["transform"]["kind"] == "quiet"
     assert d["params"]["label_neighbours"] == 3  # the database's performer is not the user's
+    assert d["params"]["tempo_variants"] == [0.8, 1.25]
     args = _parser().parse_args(["--train-mocap", str(train), "--test-mocap", str(test), "--label-neighbours", "1",
-                                 "--json", str(out)])
-    assert run_mocap_evaluation(args) == 0 and json.loads(out.read_text())["params"]["label_neighbours"] == 1
+                                 "--tempo-variants", "--json", str(out)])
+    assert run_mocap_evaluation(args) == 0
+    p = json.loads(out.read_text())["params"]
+    assert p["label_neighbours"] == 1 and p["tempo_variants"] == []
