@@ -1,4 +1,4 @@
-"""Per-frame recognition time for a ~50-template database, per matcher (§5, §7: CPU use).
+"""Per-frame recognition time for a database of 50 actions, per matcher (§5, §7: CPU use).
 
 Usage::
 
@@ -8,7 +8,8 @@ Usage::
 The data are synthetic pad-feature streams
 (:func:`footsee.synth.streams.synthetic_feature_stream`; 10-D, the layout of
 ``footsee.features``): every procedural class (25) as a smooth curve shared in
-part by its type family, two database occurrences each (50 onset templates),
+part by its type family, two database occurrences each (50 recorded actions,
+150 onset templates with the default tempo variants),
 quiet standing as Gaussian noise around a mean; test sessions hold new noisy
 occurrences at jittered speed (0.85..1.18x), amplitude and shape. Figures are
 printed, never asserted.

@@ -73,7 +73,7 @@ def default_benchmark() -> list[dict]:
     sessions = [load_database(paths[f"session_{n}"]) for n in range(1, 5)]
     model = model_from_database(db)
     quiet = model.recognition.quiet
-    train = action_samples(model.recognition.takes, quiet)
+    train = action_samples(model.recognition.takes[:model.recognition.n_recorded], quiet)  # no tempo variants
     test_lf = [labelled_features(s.takes[0], model.features, normalization=model.normalization) for s in sessions]
     test = action_samples(test_lf, quiet)
     preds = _predict(test, train, model.recognition.variance)

@@ -35,7 +35,7 @@ made when frame ``i + k`` arrives (``Event.decided_at``).
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import Iterable, Sequence
 
 import numpy as np
@@ -140,7 +140,8 @@ class RecognitionParams:
         ``label_neighbours`` k: when the nearest template is an action's,
         the onset search scores each action label by the mean of its k
         smallest template distances (:func:`label_scores`: as many for every
-        label) and takes the label with the lowest score, then that label's
+        label; a recorded action counts once, by its nearest tempo variant)
+        and takes the label with the lowest score, then that label's
         nearest template; the commit margin compares that score with the
         next label's (or the quiet template's distance, if smaller), and the
         ``start`` event's ``distance`` is the label score. Quiet against
@@ -196,7 +197,10 @@ class RecognitionParams:
         long (the per-frame figures: ``benchmarks/bench_recognition.py``).
     Timewarp
         The rate ``r`` is database frames advanced per pad frame (a user at 0.7x
-        the database speed gets r = 0.7). Every ``warp_interval`` frames the
+        the database speed gets r = 0.7). It is searched in the clock of the
+        template playing, so with tempo variants the reported rate (in the
+        recorded take's clock) ranges over ``[min(1, variants) warp_min,
+        max(1, variants) warp_max]``. Every ``warp_interval`` frames the
         recent user frames ``u in [max(start - l, i - warp_window), i + k]`` are
         compared, frame by frame (eq. 1, mean), with the database at
         ``p + delta + r (u - i)`` (linear interpolation between database frames)
@@ -236,8 +240,8 @@ class RecognitionParams:
         ``take_frame`` aligned to ``i``, so the avatar joins the action
         mid-way; the output latency stays ``k + 2`` frames. ``max_defer = 0``
         or ``commit_ratio = 1`` is the paper's immediate commitment; with
-        ``onset_shifts = (0, 0)`` as well the recognizer is exactly the
-        paper's. A trigger still pending when the stream ends emits nothing.
+        ``onset_shifts = (0, 0)`` and ``tempo_variants = ()`` as well the
+        recognizer is exactly the paper's. A trigger still pending when the stream ends emits nothing.
 
         Defaults (paper -> chosen): ``onset_shifts`` (0, 0) -> (-2, 4),
         ``commit_ratio`` 1 -> 1.5, ``max_defer`` 0 -> 12 frames (1 s). Why:
@@ -468,6 +472,12 @@ class RecognitionModel:
     ``onset_shifts`` and ``max_defer`` reach (empty when they are off); the
     same distances as ``position_matcher``, for a fraction of the rows
     (runtime settings reaching further fall back to ``position_matcher``).
+    ``takes`` (and ``activity``) are the recorded takes followed by their
+    tempo variants (``RecognitionParams.tempo_variants``);
+    ``take_sources[n] = (recorded take index, rate)`` for each of them
+    (``(n, 1.0)`` for a recorded take). ``template_groups[n]``: the recorded
+    action (take and segment) template ``n`` was cut from, the same number
+    for its tempo variants; ``group_labels`` their labels.
     """
 
     params: RecognitionParams
@@ -488,7 +498,9 @@ class RecognitionModel:
     template_spans: np.ndarray | None = None
     offset_matchers: tuple[Matcher, ...] = ()
     offset_range: tuple[int, int] = (0, -1)
-    take_sources: tuple[tuple[str, float], ...] = ()
+    take_sources: tuple[tuple[int, float], ...] = ()
+    template_groups: np.ndarray | None = None
+    group_labels: tuple[str, ...] = ()
 
     @property
     def n_features(self) -> int:
@@ -498,12 +510,18 @@ class RecognitionModel:
     def quiet_index(self) -> int:
         return len(self.templates)
 
+    @property
+    def n_recorded(self) -> int:
+        """How many of ``takes`` are recorded (the rest are tempo variants)."""
+        return sum(1 for n, (src, _) in enumerate(self.take_sources) if src == n) if self.take_sources else len(self.takes)
+
+    @cached_property
+    def _source_by_id(self) -> dict[str, tuple[str, float]]:
+        return {t.take_id: (self.takes[src].take_id, r) for t, (src, r) in zip(self.takes, self.take_sources)}
+
     def source_of(self, take_id: str) -> tuple[str, float]:
-        """``(database take, its frames per frame of take_id)``: ``(take_id, 1.0)`` unless a tempo variant."""
-        for t, src in zip(self.takes, self.take_sources):
-            if t.take_id == take_id:
-                return src
-        return take_id, 1.0
+        """``(recorded take id, its frames per frame of take_id)``: ``(take_id, 1.0)`` unless a tempo variant."""
+        return self._source_by_id.get(take_id, (take_id, 1.0))
 
     @property
     def threshold(self) -> float:
@@ -826,8 +844,13 @@ def build_model(database: Iterable[LabelledFeatures], params: RecognitionParams 
         raise ValidationError("every feature dimension is constant over the database")
     quiet = quiet_model(db, var, params)
     # the metric and quiet standing come from the recorded takes; tempo variants add templates only
-    sources = tuple((t.take_id, 1.0) for t in db) + tuple((t.take_id, r) for r in params.tempo_variants for t in db)
+    sources = tuple((n, 1.0) for n in range(len(db))) + tuple((n, r) for r in params.tempo_variants
+                                                               for n in range(len(db)))
     db = db + tuple(tempo_variant(t, r, params.cop_dims) for r in params.tempo_variants for t in db)
+    ids = [t.take_id for t in db]
+    if len(set(ids)) != len(ids):
+        dup = next(i for i in ids if ids.count(i) > 1)
+        raise ValidationError(f"database take ids must be unique (tempo variants included), {dup!r} is not")
     l, k = params.look_back, params.look_ahead
     w = hat_weights(l, k)
     templates = onset_templates(db, quiet, params)
@@ -879,8 +902,15 @@ def build_model(database: Iterable[LabelledFeatures], params: RecognitionParams 
     inv, qinv = inverse_variance(var), inverse_variance(quiet.variance)
     for a in (var, w, cop, inv, qinv, quiet.mean, quiet.variance):
         a.setflags(write=False)
+    group_of: dict[tuple[int, int], int] = {}
+    groups = np.array([group_of.setdefault((sources[t.take_index][0], t.segment_index), len(group_of))
+                       for t in templates], dtype=int)
+    glabels = [""] * len(group_of)
+    for t, g in zip(templates, groups):
+        glabels[g] = t.label
+    groups.setflags(write=False)
     return RecognitionModel(params, var, quiet, db, tuple(acts), templates, qwin, w, m, rm, rindex, cop, inv, qinv,
-                            pm, spans, omatchers, orange, sources)
+                            pm, spans, omatchers, orange, sources, groups, tuple(glabels))
 
 
 # ---------------------------------------------------------------------------------------
@@ -1041,7 +1071,11 @@ def _choose(state: RecognizerState, win: np.ndarray, d: np.ndarray):
     if p.label_neighbours == 1 or forced or best == m.quiet_index:
         # quiet against action is the nearest template's call (the quiet pseudo-template is one window)
         return best, float(d[best]), forced, _runner_up(labels, d, best)
-    scores = label_scores(labels[:-1], d[:-1], p.label_neighbours)  # the action labels only
+    # the action labels only, each recorded action once (its nearest tempo variant)
+    g = m.template_groups
+    dg = np.full(len(m.group_labels), np.inf)
+    np.minimum.at(dg, g, d[:-1])
+    scores = label_scores(m.group_labels, dg, p.label_neighbours)
     ranked = sorted(scores, key=lambda lab: (scores[lab], lab))
     top = ranked[0]
     best = min((n for n in range(d.size - 1) if labels[n] == top), key=lambda n: d[n])
@@ -1197,8 +1231,10 @@ def _decide(state: RecognizerState, i: int) -> tuple[RecognizerState, tuple[Even
     tmpl, pos = (int(v) for v in m.research_index[best])
     rlabels = [m.templates[int(t)].label for t in m.research_index[:, 0]] + [QUIET]
     ru = _runner_up(rlabels, d, best)
-    if tmpl == play.template:
-        play = replace(play, p=float(pos), rate=1.0, mismatch=0, since_warp=0)
+    if m.template_groups[tmpl] == m.template_groups[play.template]:  # the same action (maybe another tempo)
+        t = m.templates[tmpl]
+        play = replace(play, template=tmpl, take=t.take_index, take_id=t.take_id, segment_end=t.segment_end,
+                       p=float(pos), rate=1.0, mismatch=0, since_warp=0)
         events.append(_start_event(state, i, "research", play, float(d[best]), s_i, ru))
         return replace(state, play=play), tuple(events)
     new = _new_playback(m, tmpl, pos, i)

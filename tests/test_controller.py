@@ -387,7 +387,8 @@ def test_transitions_have_no_jump_above_bound(db, model, take):
         return float(np.max((m.rotations[1:] * m.rotations[:-1].inv()).magnitude()))
 
     assert big > np.radians(17.0)
-    assert speed <= model.params.warp_max + P.realign_jump / P.realign_frames
+    fastest = model.params.warp_max * max((1.0, *model.params.tempo_variants))  # rates in the recorded clock
+    assert speed <= fastest + P.realign_jump / P.realign_frames
     assert max_jump(run) <= bound
     assert np.degrees(bound) < 12.0                # the bound, in degrees per 60 Hz frame
     cut = C.run(db, model, frames, P.with_(transition_time=0.0))

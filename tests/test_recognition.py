@@ -695,6 +695,12 @@ def test_tempo_variant_resamples_features_velocities_and_segments():
     assert (slow.segments[0].pad_start, slow.segments[0].pad_end) == (4, 16)
     with pytest.raises(ValidationError, match="rate"):
         tempo_variant(t, 0.0)
+    # bounds at the take's end: a start past the last variant frame is capped, an end past it kept (clipped on use)
+    u = LabelledFeatures("b", np.zeros((10, 3)), (Segment("hop/-/-", 0, 50, 9, 10),))
+    assert (tempo_variant(u, 2.0).segments[0].pad_start, tempo_variant(u, 2.0).n_frames) == (4, 5)
+    v = tempo_variant(u, 0.8)  # frames at 0, 0.8, .., 8.8: 12; the segment [9, 10) -> [11, 13)
+    assert v.n_frames == 12 and (v.segments[0].pad_start, v.segments[0].pad_end) == (11, 13)
+    assert v.pad_range(v.segments[0]) == (11, 12)
 
 
 def test_tempo_variants_add_templates_but_keep_the_metric_and_quiet_model(database):
@@ -706,6 +712,18 @@ def test_tempo_variants_add_templates_but_keep_the_metric_and_quiet_model(databa
     assert m0.threshold == m1.threshold
     assert len(m1.templates) == 3 * len(m0.templates) and len(m1.takes) == 3 * len(database)
     assert m1.source_of("db1@x1.25") == ("db1", 1.25) and m1.source_of("db0") == ("db0", 1.0)
+    assert m1.n_recorded == len(database) and m0.n_recorded == len(database)
+    # every variant template belongs to its recorded action's group
+    n0 = len(m0.templates)
+    assert list(m1.group_labels) == [t.label for t in m0.templates]
+    for n, t in enumerate(m1.templates):
+        g = int(m1.template_groups[n])
+        rec = m1.templates[g]  # the recorded templates come first, one group each, in order
+        assert g < n0 and (t.label, t.segment_index) == (rec.label, rec.segment_index)
+        assert m1.take_sources[t.take_index][0] == rec.take_index
+    with pytest.raises(ValidationError, match="unique"):
+        build_model([database[0], LabelledFeatures("db0@x0.8", database[1].features, database[1].segments)],
+                    RecognitionParams(tempo_variants=(0.8,)))
     for bad in ((1.0,), (0.8, 0.8), (-1.2,)):
         with pytest.raises(ValidationError, match="tempo_variants"):
             RecognitionParams(tempo_variants=bad)
@@ -734,3 +752,10 @@ def test_a_faster_user_is_matched_to_the_variant_and_told_in_the_recorded_clock(
             src = database[0].segments[k]
             assert src.pad_start - 0.5 * 1.25 <= e.take_frame < src.pad_end  # bounds rounded in the variant clock
     assert exact >= 6
+    # every event about an action is in the recorded clock: its take's frames, the user's tempo
+    for e in events:
+        if e.take_id is None:
+            continue
+        seg = next(sg for sg in database[int(e.take_id[2:])].segments if sg.label == e.label)
+        assert seg.pad_start - 1.25 <= e.take_frame <= seg.pad_end, e
+        assert 0.8 * 1.25 * 0.5 <= e.warp_rate <= 1.25 * 2.0
