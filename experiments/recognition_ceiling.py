@@ -108,7 +108,7 @@ def hdm05(workers: int) -> list[dict]:
         for m, pr in _predict(samples, samples, var, allowed).items():
             preds.setdefault(m, []).extend(pr)
         true.extend(s.label for s in samples)
-    rows += _rows("HDM05 same subject", true, preds, run_protocol("same-subject", ps).evaluation)
+    rows += _rows("HDM05 same subject", true, preds, run_protocol("same-subject", ps, transform="none").evaluation)
     true, preds = [], {}
     for p in sorted(set(performer)):
         tr = [lf[i] for i in np.flatnonzero(performer != p)]
@@ -119,7 +119,8 @@ def hdm05(workers: int) -> list[dict]:
         for m, pr in _predict(test, action_samples(tr, quiet), var).items():
             preds.setdefault(m, []).extend(pr)
         true.extend(s.label for s in test)
-    rows += _rows("HDM05 cross subject", true, preds, run_protocol("cross-subject", ps).evaluation)
+    # like for like with the ceilings: the raw features (the protocol's default transform is "quiet")
+    rows += _rows("HDM05 cross subject", true, preds, run_protocol("cross-subject", ps, transform="none").evaluation)
     return rows
 
 

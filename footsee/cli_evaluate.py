@@ -45,9 +45,10 @@ def add_mocap_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentPar
     g.add_argument("--test-mocap", type=Path, default=None, help="folder of test takes (the sessions)")
     g.add_argument("--labels", type=Path, default=None,
                    help="label rules JSON (default: the package's footsee/resources/mocap_labels.json)")
-    g.add_argument("--transform", choices=("none", "quiet", "none+coplog", "quiet+coplog"), default="none",
+    g.add_argument("--transform", choices=("none", "quiet", "none+coplog", "quiet+coplog"), default=None,
                    help="feature transform before recognition: none (the paper's) or quiet "
-                        "(per-user quiet-stance normalization), +coplog: compressed COP velocity (footsee.protocols)")
+                        "(per-user quiet-stance normalization), +coplog: compressed COP velocity; default none "
+                        "same subject, quiet cross subject and train/test (footsee.protocols.default_transform)")
     g.add_argument("--label-neighbours", type=int, default=None,
                    help="score each label by the mean of its N nearest templates (default: 1 same subject, "
                         "3 cross subject and train/test; footsee.protocols.default_params)")
@@ -126,7 +127,7 @@ def run_mocap_evaluation(args: argparse.Namespace) -> int:
         mirror = not getattr(args, "no_mirror", False)
         seed = int(getattr(args, "seed", 0) or 0)
         workers = int(getattr(args, "workers", 1) or 1)
-        transform = getattr(args, "transform", None) or "none"
+        transform = getattr(args, "transform", None)  # None: the protocol's default
         t0 = time.perf_counter()
         if mocap is not None:
             takes = load_real_takes(mocap, rules, mirror=mirror)

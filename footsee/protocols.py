@@ -41,7 +41,9 @@ features before a model is built or a session recognized:
   diagonal Mahalanobis distance.
 
 Measured on all 188 HDM05 takes (+ 89 mirrors) by ``experiments/real_mocap.py``
-(``figures/real_mocap_table.csv``).
+(``figures/real_mocap_table.csv``). Without a transform given, a protocol
+uses :func:`default_transform`: ``"none"`` same subject, ``"quiet"`` where the
+database's performers are not the user (cross subject, train/test).
 """
 
 from __future__ import annotations
@@ -79,6 +81,7 @@ __all__ = [
     "ProtocolResult",
     "CROSS_SUBJECT_LABEL_NEIGHBOURS",
     "default_params",
+    "default_transform",
 ]
 
 PROTOCOLS = ("same-subject", "cross-subject")
@@ -305,33 +308,58 @@ def default_params(protocol: str) -> RecognitionParams:
     raise ValidationError(f"protocol must be one of {PROTOCOLS + ('train-test',)}, got {protocol!r}")
 
 
+def default_transform(protocol: str) -> str:
+    """The feature transform a protocol uses when none is given.
+
+    ``"none"`` for ``"same-subject"`` (the database is the user's own:
+    normalizing by each session's quiet stance only adds its noise), and
+    ``"quiet"`` for ``"cross-subject"`` and ``"train-test"`` (another
+    performer's feet and stance). Measured (hat matcher, tempo variants and
+    label scores as committed; ``figures/real_mocap_table.csv``): same
+    subject 0.592 none / 0.523 quiet; cross subject 0.372 none / 0.404 quiet
+    (footwork 0.590 / 0.603, false alarms 59 / 33), DTW 0.350 / 0.412. Before
+    the tempo variants the cross-subject overall rates were 0.354 / 0.354
+    (hat, false alarms 56 / 38) and 0.350 / 0.394 (DTW).
+    """
+    if protocol in ("cross-subject", "train-test"):
+        return "quiet"
+    if protocol == "same-subject":
+        return "none"
+    raise ValidationError(f"protocol must be one of {PROTOCOLS + ('train-test',)}, got {protocol!r}")
+
+
+def _transform(transform, protocol: str) -> FeatureTransform:
+    t = default_transform(protocol) if transform is None else transform
+    return FeatureTransform.parse(t) if isinstance(t, str) else t
+
+
 def _params(matcher: str, rparams: RecognitionParams | None, protocol: str = "same-subject") -> RecognitionParams:
     rp = rparams or default_params(protocol)
     return replace(rp, matcher=matcher) if rp.matcher != matcher else rp
 
 
 def same_subject(sessions: Sequence[PreparedSession], matcher: str = "hat",
-                 transform: FeatureTransform | str = "none", rparams: RecognitionParams | None = None,
+                 transform: FeatureTransform | str | None = None, rparams: RecognitionParams | None = None,
                  fparams: FeatureParams | None = None, progress: Callable[[str], None] | None = None) -> ProtocolResult:
     """The paper's protocol on real takes: leave one recording out within each performer (module docstring)."""
     return run_protocol("same-subject", sessions, matcher, transform, rparams, fparams, progress)
 
 
 def cross_subject(sessions: Sequence[PreparedSession], matcher: str = "hat",
-                  transform: FeatureTransform | str = "none", rparams: RecognitionParams | None = None,
+                  transform: FeatureTransform | str | None = None, rparams: RecognitionParams | None = None,
                   fparams: FeatureParams | None = None, progress: Callable[[str], None] | None = None) -> ProtocolResult:
     """Each performer held out in turn; the database from all the others (module docstring)."""
     return run_protocol("cross-subject", sessions, matcher, transform, rparams, fparams, progress)
 
 
 def run_protocol(protocol: str, sessions: Sequence[PreparedSession], matcher: str = "hat",
-                 transform: FeatureTransform | str = "none", rparams: RecognitionParams | None = None,
+                 transform: FeatureTransform | str | None = None, rparams: RecognitionParams | None = None,
                  fparams: FeatureParams | None = None,
                  progress: Callable[[str], None] | None = None) -> ProtocolResult:
     """Run ``"same-subject"`` or ``"cross-subject"`` with one matcher and feature transform."""
     if protocol not in PROTOCOLS:
         raise ValidationError(f"protocol must be one of {PROTOCOLS}, got {protocol!r}")
-    tr = FeatureTransform.parse(transform) if isinstance(transform, str) else transform
+    tr = _transform(transform, protocol)
     sessions = list(sessions)
     if not sessions:
         raise ValidationError(f"{protocol}: no sessions")
@@ -376,7 +404,7 @@ def run_protocol(protocol: str, sessions: Sequence[PreparedSession], matcher: st
 
 
 def train_test(train: Sequence[PreparedSession], test: Sequence[PreparedSession], matcher: str = "hat",
-               transform: FeatureTransform | str = "none", rparams: RecognitionParams | None = None,
+               transform: FeatureTransform | str | None = None, rparams: RecognitionParams | None = None,
                fparams: FeatureParams | None = None,
                progress: Callable[[str], None] | None = None) -> ProtocolResult:
     """A database from the ``train`` sessions, every ``test`` session recognized against it.
@@ -386,7 +414,7 @@ def train_test(train: Sequence[PreparedSession], test: Sequence[PreparedSession]
     recording that is also in ``train`` are refused (that would test on
     training data).
     """
-    tr = FeatureTransform.parse(transform) if isinstance(transform, str) else transform
+    tr = _transform(transform, "train-test")
     train, test = list(train), list(test)
     if not train or not test:
         raise ValidationError("train_test: needs training and test sessions")

@@ -178,10 +178,11 @@ class RecognitionParams:
         motion at the user's tempo. ``()``: the recorded takes only. Measured
         (hat matcher, other defaults as committed): default benchmark 0.61 ->
         0.67 (false alarms 3 -> 5; DTW matcher 0.63 -> 0.70); HDM05
-        (``figures/real_mocap_table.csv``) same subject 0.578 -> 0.588
-        (footwork 0.750 -> 0.756, false alarms 38 -> 40), cross subject 0.354
-        -> 0.357 (footwork 0.551 -> 0.577); DTW same subject 0.588 -> 0.603
-        (footwork 0.782 -> 0.756), cross 0.350 -> 0.368. Other rates on the
+        (``figures/real_mocap_table.csv``, raw features) same subject 0.578
+        -> 0.592 (footwork 0.750 -> 0.756, false alarms 38 -> 40), cross
+        subject (label scores over 3 recorded actions) 0.354 -> 0.372
+        (footwork 0.551 -> 0.590); DTW same subject 0.588 -> 0.603 (footwork
+        0.782 -> 0.756), cross 0.350 -> 0.350. Other rates on the
         default benchmark: (0.85, 1.18) 0.67, (0.75, 1.33) 0.69, (0.8, 0.9,
         1.11, 1.25) 0.68, (0.7, 0.85, 1.18, 1.4) 0.69; on cached HDM05
         sessions (0.75, 1.33) lowered the same-subject rate (0.585 -> 0.563,

@@ -552,6 +552,9 @@ def test_decisions_are_the_recognizers_own(db, model, take):
     run = C.run(db, model, frames)
     want = recognize(model, extract_features(frames).vector)
     assert [d.event for d in run.decisions] == want
+    # tempo variants (on by default) are told as the recorded takes the controller plays
+    assert model.params.tempo_variants and any(e.take_id for e in want)
+    assert all(e.take_id is None or e.take_id in {t.name for t in db.takes} for e in want)
 
 
 def test_accepts_a_pipeline_model_with_normalization(db, take):

@@ -110,6 +110,15 @@ def test_protocol_default_params():
         default_params("leave-all-in")
 
 
+def test_protocol_default_transform():
+    from footsee.protocols import default_transform
+
+    assert default_transform("same-subject") == "none"
+    assert default_transform("cross-subject") == default_transform("train-test") == "quiet"
+    with pytest.raises(ValidationError, match="protocol"):
+        default_transform("leave-all-in")
+
+
 def test_arguments_join_an_existing_evaluate_parser():
     args = _parser().parse_args(["--mocap", "x", "--protocol", "cross-subject", "--json", "o.json"])
     assert wants_mocap(args) and args.protocol == "cross-subject" and args.json == "o.json"
@@ -166,6 +175,7 @@ def test_tiny_same_subject_run_through_the_cli(hdm05_dir, tmp_path, capsys):
     assert run_mocap_evaluation(args) == 0
     d = _check_json(out, n + 2)  # the two kicks are mirrored too
     assert d["params"]["protocol"] == "same-subject" and d["params"]["matcher"] == "hat"
+    assert d["params"]["transform"]["kind"] == "none"  # the protocol's default
     assert d["params"]["n_models"] == n + 2
     assert set(d["by_class"]) == {"weight-transfer/-/down", "hop/-/-", "kick/left/high", "kick/right/high"}
     assert "recognition rate" in capsys.readouterr().out
@@ -189,3 +199,4 @@ def test_tiny_cross_subject_run_through_the_cli(hdm05_dir, tmp_path):
     assert run_mocap_evaluation(args) == 0
     p = json.loads(out.read_text())["params"]
     assert p["label_neighbours"] == 1 and p["tempo_variants"] == []
+    assert p["transform"]["kind"] == "quiet"  # train/test's default: the users are not the database's
