@@ -311,8 +311,8 @@ def default_params(protocol: str) -> RecognitionParams:
 def default_transform(protocol: str) -> str:
     """The feature transform a protocol uses when none is given.
 
-    ``"none"`` for ``"same-subject"`` (the database is the user's own:
-    normalizing by each session's quiet stance only adds its noise), and
+    ``"none"`` for ``"same-subject"`` (the database is the user's own, and
+    normalizing each session by its own quiet stance measured worse), and
     ``"quiet"`` for ``"cross-subject"`` and ``"train-test"`` (another
     performer's feet and stance). Measured (hat matcher, tempo variants and
     label scores as committed; ``figures/real_mocap_table.csv``): same
