@@ -785,8 +785,9 @@ def tempo_variant(take: LabelledFeatures, rate: float, velocity_dims: Sequence[i
     by ``rate`` and rounded (half up), at least one frame long. The other
     features are kept as they are (a faster squat's larger load swing is
     not modelled; a compressed COP velocity, the protocols' ``coplog``
-    transform, is scaled only approximately). ``RecognitionParams.tempo_variants`` adds such copies of
-    every database take as templates; the take id is ``"<id>@x<rate>"``.
+    transform, is scaled only approximately).
+    ``RecognitionParams.tempo_variants`` adds such copies of every database
+    take as templates; the take id is ``"<id>@x<rate>"``.
 
     >>> t = LabelledFeatures("a", np.arange(5.0)[:, None] * [1.0, 1.0, 2.0])
     >>> tempo_variant(t, 2.0).features.tolist()
