@@ -129,7 +129,8 @@ class RecognitionParams:
         -- so the ratio is scale free and lies in [0, 2]; ``"frame"``: the
         paper's activity scores ``s_i + s_i'`` (quiet variances), whose ratio to
         ``D`` carries the arbitrary factor quiet/database variance. Measured
-        (``benchmarks/bench_recognition.py --quality``, synthetic streams):
+        (``benchmarks/bench_recognition.py --quality``, synthetic streams,
+        before the tempo variants):
         right vs wrong alignments separate with AUC 0.997 / 0.911 ("window")
         against 0.971 / 0.861 ("frame") on an easy / hard data set, and the best
         threshold stays at 0.3-0.6 for "window" but moves tenfold
