@@ -69,7 +69,7 @@ def _print_evaluation(ev) -> None:
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
-    from .cli_evaluate import run_mocap_evaluation, wants_mocap
+    from .cli_evaluate import recognizer_overrides, run_mocap_evaluation, wants_mocap
     from .database import load_database
     from .pipeline import evaluate_sessions, model_from_database
     from .recognition import RecognitionParams
@@ -80,10 +80,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         print("evaluate: give --db DB --sessions S1 [S2 ...], or --mocap DIR --protocol same-subject, "
               "or --train-mocap DIR --test-mocap DIR", file=sys.stderr)
         return 2
-    tv = getattr(args, "tempo_variants", None)
-    rp = RecognitionParams(look_back=args.look_back, look_ahead=args.look_ahead,
-                           activity_threshold=args.threshold,
-                           **({} if tv is None else {"tempo_variants": tuple(tv)}))
+    rp = RecognitionParams(**recognizer_overrides(args))
     db = load_database(args.db)
     sessions = [load_database(s) for s in args.sessions]
     model = model_from_database(db, rp, matcher=args.matcher)

@@ -65,6 +65,20 @@ def add_mocap_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentPar
     return parser
 
 
+def recognizer_overrides(args: argparse.Namespace) -> dict:
+    """The ``RecognitionParams`` fields ``footsee evaluate``'s arguments set (only those given)."""
+    kw = {}
+    for a, f in (("look_back", "look_back"), ("look_ahead", "look_ahead"), ("threshold", "activity_threshold"),
+                 ("label_neighbours", "label_neighbours")):
+        v = getattr(args, a, None)
+        if v is not None:
+            kw[f] = v
+    tv = getattr(args, "tempo_variants", None)
+    if tv is not None:
+        kw["tempo_variants"] = tuple(tv)
+    return kw
+
+
 def wants_mocap(args: argparse.Namespace) -> bool:
     """Whether the parsed arguments ask for a real-mocap evaluation."""
     return any(getattr(args, a, None) is not None for a in ("mocap", "train_mocap", "test_mocap"))
@@ -109,20 +123,9 @@ def run_mocap_evaluation(args: argparse.Namespace) -> int:
         print("evaluate: --train-mocap and --test-mocap go together", file=sys.stderr)
         return 2
     matcher = getattr(args, "matcher", None) or "hat"
-    kw = {}
-    for a, f in (("look_back", "look_back"), ("look_ahead", "look_ahead"), ("threshold", "activity_threshold")):
-        v = getattr(args, a, None)
-        if v is not None:
-            kw[f] = v
     protocol = "train-test" if mocap is None else (getattr(args, "protocol", None) or "same-subject")
     try:
-        ln = getattr(args, "label_neighbours", None)
-        if ln is not None:
-            kw["label_neighbours"] = ln
-        tv = getattr(args, "tempo_variants", None)
-        if tv is not None:
-            kw["tempo_variants"] = tuple(tv)
-        rparams = replace(default_params(protocol), matcher=matcher, **kw)
+        rparams = replace(default_params(protocol), matcher=matcher, **recognizer_overrides(args))
         rules = load_label_rules(getattr(args, "labels", None))
         mirror = not getattr(args, "no_mirror", False)
         seed = int(getattr(args, "seed", 0) or 0)

@@ -847,9 +847,9 @@ def build_model(database: Iterable[LabelledFeatures], params: RecognitionParams 
         raise ValidationError("every feature dimension is constant over the database")
     quiet = quiet_model(db, var, params)
     # the metric and quiet standing come from the recorded takes; tempo variants add templates only
-    sources = tuple((n, 1.0) for n in range(len(db))) + tuple((n, r) for r in params.tempo_variants
-                                                               for n in range(len(db)))
-    db = db + tuple(tempo_variant(t, r, params.cop_dims) for r in params.tempo_variants for t in db)
+    variants = [(n, r, tempo_variant(t, r, params.cop_dims)) for r in params.tempo_variants for n, t in enumerate(db)]
+    sources = tuple((n, 1.0) for n in range(len(db))) + tuple((n, r) for n, r, _ in variants)
+    db = db + tuple(v for _, _, v in variants)
     ids = [t.take_id for t in db]
     if len(set(ids)) != len(ids):
         dup = next(i for i in ids if ids.count(i) > 1)

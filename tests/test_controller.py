@@ -579,8 +579,9 @@ def test_cli_evaluate_tempo_variants_and_a_bad_rate(tmp_path, db, take, capsys):
     s_path = Database((take,), name="s").save(tmp_path / "s.fsdb")
     out = tmp_path / "e.json"
     assert main(["evaluate", "--db", str(db_path), "--sessions", str(s_path), "--tempo-variants", "--json",
-                 str(out)]) == 0
-    assert json.loads(out.read_text())["params"]["tempo_variants"] == []
+                 str(out), "--label-neighbours", "2", "--look-back", "4"]) == 0
+    p = json.loads(out.read_text())["params"]
+    assert p["tempo_variants"] == [] and p["label_neighbours"] == 2 and p["look_back"] == 4
     capsys.readouterr()
     assert main(["evaluate", "--db", str(db_path), "--sessions", str(s_path), "--tempo-variants", "0.8", "1"]) == 2
     err = capsys.readouterr().err
