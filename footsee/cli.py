@@ -115,7 +115,7 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--look-ahead", type=int, default=10, help="k (default 10)")
     e.add_argument("--threshold", type=float, default=None,
                    help="activity threshold (default: the chi-square 0.999 quantile, one dof per feature: "
-                        "32.91 for the 12 default features)")
+                        "36.12 for the 14 default features)")
     e.add_argument("--matcher", default=None, help="hat (default), dtw or frame")
     from .cli_evaluate import TEMPO_VARIANTS_HELP, add_mocap_arguments
 

@@ -31,7 +31,41 @@ matcher, quiet variance floor 1e-4 as then): the default benchmark 0.31 ->
 0.70 -> 0.74), cross subject 0.29 -> 0.30 (footwork 0.44 -> 0.49), both
 scored by the nearest template (the sessions of ``experiments/real_mocap.py``
 through :func:`footsee.protocols.run_protocol`).
-``FeatureParams(load_features=False)`` gives the paper's 10-vector exactly.
+
+Then (``FeatureParams.offset_features``, beyond the paper) two COP-offset
+features (:data:`OFFSET_NAMES`)::
+
+    [cop_offset_x, cop_offset_z]
+
+the overall COP (world ``x, z``, metres) minus a slow reference: the
+exponential mean of the COP over the loaded frames so far, time constant
+``offset_time`` (4 s; the first loaded frame is its own reference; a frame
+without contact repeats the last loaded frame's offset; 0 before any contact).
+The paper's COP velocity shows a weight shift only while it happens, as a
+few noisy frames; the offset shows where the weight *is* for as long as it
+stays there (on the support foot during a kick or a knee lift, forward in a
+deposit, behind in a lie-down), and the slow reference follows a user who
+moves on the pad. The price: after a long excursion the reference has moved
+with it, so the offset lingers (decaying with ``offset_time``) once the COP
+is back. Measured (hat matcher, recognizer defaults; the HDM05 sessions of
+``experiments/real_mocap.py`` through :func:`footsee.protocols.run_protocol`,
+without -> with): same subject 0.592 -> 0.610 (footwork 0.756 -> 0.808,
+false alarms 40 -> 45), cross subject (its defaults: quiet normalization,
+label scores over 3) 0.404 -> 0.422 (footwork 0.603 -> 0.622, false alarms
+33 -> 40); the default benchmark 0.67 -> 0.67 (false alarms 5 -> 2). Other
+time constants: 2 s / infinite (a fixed reference at the first loaded
+frame) HDM05 same subject 0.614 / 0.596 (footwork 0.808 / 0.801), cross
+subject 0.415 / 0.404 (0.615 / 0.603); the default benchmark at 1 / 2 / 8 /
+16 s / infinite 0.68 / 0.68 / 0.64 / 0.66 / 0.69. A fixed reference would
+also not follow a user who steps somewhere else and stays. Other
+candidates, measured offline (:mod:`footsee.ceiling`'s nearest whole
+segment, HDM05 same subject on an older cache of those sessions, footwork
+0.776 without): the left-right and front-back distance between the feet
+0.795, per-foot COP relative to the overall COP 0.788, a COP velocity over
+three frames 0.801 (the offset with a fixed reference: 0.801); not adopted.
+
+``FeatureParams(load_features=False, offset_features=False)`` gives the
+paper's 10-vector exactly.
 
 Foot segmentation (§4.2, "the peak-pressure sensel and its neighbourhood
 inside a foot-sized box is one foot; the peak of the rest is the other"),
@@ -187,7 +221,9 @@ default 1e-7). ``"raw"`` keeps the raw values. The raw Hu 1..7 are always kept i
 ``benchmarks/bench_features.py --hu-study`` reruns the study.
 
 Frames with no foot: areas 0, Hu 0 (raw and scaled), COP velocity 0, COP and
-per-foot COP NaN with ``cop_valid`` False; the 10-vector never holds NaN.
+per-foot COP NaN with ``cop_valid`` False, load share 0.5 and total load 0,
+COP offset held from the last loaded frame (0 before any); the vector never
+holds NaN.
 
 Weights: the COP and the ``"pressure"`` image use the pad levels as pressure
 (proportional to kPa up to the calibration's half-level offset).
@@ -207,6 +243,7 @@ from .pressure import PadSpec, PressureSequence
 __all__ = [
     "VECTOR_NAMES",
     "LOAD_NAMES",
+    "OFFSET_NAMES",
     "MAX_SEEDS",
     "HU_SOURCES",
     "HU_SCALINGS",
@@ -232,6 +269,8 @@ __all__ = [
 VECTOR_NAMES = ("cop_vx", "cop_vz", "area_left", "area_right", "hu1", "hu2", "hu3", "hu4", "hu5", "hu6")
 #: Names of the two load features appended when ``FeatureParams.load_features`` (beyond the paper).
 LOAD_NAMES = ("load_share_left", "load_total")
+#: Names of the two COP-offset features appended when ``FeatureParams.offset_features`` (beyond the paper).
+OFFSET_NAMES = ("cop_offset_x", "cop_offset_z")
 #: At most this many seeds are tried per frame before giving up on finding two feet.
 MAX_SEEDS = 8
 HU_SOURCES = ("relative", "pressure", "contact")
@@ -303,6 +342,15 @@ class FeatureParams:
         The user's standing load -- the reference of ``load_total`` -- is the
         mean total force of the first this many loaded frames (default 12:
         the first second of quiet standing every session starts with, §4.1).
+    offset_features
+        ``True`` (default, beyond the paper): append the two COP-offset
+        features ``[cop_offset_x, cop_offset_z]`` (:data:`OFFSET_NAMES`,
+        module docstring) after the load features; ``False``: leave them out.
+    offset_time
+        Seconds, the time constant of the COP offset's reference (an
+        exponential mean over loaded frames, weight ``1 / (offset_time *
+        rate)`` per frame); ``inf`` keeps the first loaded frame's COP as a
+        fixed reference. Default 4 s.
     max_cross_width
         Metres. With ``"continuity"``, two feet that both continue from the
         previous frame with centroids more than this apart left-right are
@@ -327,6 +375,8 @@ class FeatureParams:
     max_cross_width: float = 0.13
     load_features: bool = True
     load_calibration_frames: int = 12
+    offset_features: bool = True
+    offset_time: float = 4.0
 
     def __post_init__(self) -> None:
         for name in ("box_length", "box_width", "hu_log_eps", "max_cross_width"):
@@ -360,15 +410,19 @@ class FeatureParams:
         n = self.load_calibration_frames
         if isinstance(n, bool) or int(n) != n or n < 1:
             raise ValidationError(f"FeatureParams: load_calibration_frames must be an integer >= 1, got {n!r}")
+        if not isinstance(self.offset_features, (bool, np.bool_)):
+            raise ValidationError(f"FeatureParams: offset_features must be True or False, got {self.offset_features!r}")
+        if isinstance(self.offset_time, bool) or not (self.offset_time > 0):
+            raise ValidationError(f"FeatureParams: offset_time must be a positive number of seconds, got {self.offset_time!r}")
 
     @property
     def vector_names(self) -> tuple[str, ...]:
-        """The names of the vector's columns: :data:`VECTOR_NAMES`, then :data:`LOAD_NAMES` if used."""
-        return VECTOR_NAMES + (LOAD_NAMES if self.load_features else ())
+        """The names of the vector's columns: :data:`VECTOR_NAMES`, then :data:`LOAD_NAMES` and :data:`OFFSET_NAMES` if used."""
+        return VECTOR_NAMES + (LOAD_NAMES if self.load_features else ()) + (OFFSET_NAMES if self.offset_features else ())
 
     @property
     def n_features(self) -> int:
-        """Length of the feature vector (10, or 12 with the load features)."""
+        """Length of the feature vector (10; 12 or 14 with the load and offset features)."""
         return len(self.vector_names)
 
     @property
@@ -884,6 +938,32 @@ def _load_columns(force: np.ndarray, ref_total: float, ref_n: int, n_cal: int):
     return np.stack([share, load], axis=1), new_total, new_n
 
 
+def _offset_columns(cop: np.ndarray, valid: np.ndarray, ref, held, alpha: float):
+    """``[cop_offset_x, cop_offset_z]`` for frames of COP ``(T, 2)``, and the new reference and held COP.
+
+    A loaded frame's offset is its COP minus the reference before it (the
+    first loaded frame is its own reference), then the reference moves towards
+    the COP by the fraction ``alpha`` (an exponential mean over loaded frames).
+    A frame without contact repeats the last loaded COP's offset against the
+    unchanged reference (0 before any contact). One scalar recurrence serves
+    both paths, so batch and streaming agree bitwise.
+    """
+    T = cop.shape[0]
+    out = np.zeros((T, 2))
+    rx, rz = (None, None) if ref is None else ref
+    hx, hz = (None, None) if held is None else held
+    for t in range(T):
+        if valid[t]:
+            hx, hz = float(cop[t, 0]), float(cop[t, 1])
+            if rx is None:
+                rx, rz = hx, hz
+            out[t] = hx - rx, hz - rz
+            rx, rz = rx + alpha * (hx - rx), rz + alpha * (hz - rz)
+        elif hx is not None:
+            out[t] = hx - rx, hz - rz
+    return out, (None if rx is None else (rx, rz)), (None if hx is None else (hx, hz))
+
+
 # ---------------------------------------------------------------------------
 # Data types
 # ---------------------------------------------------------------------------
@@ -901,7 +981,9 @@ class FeatureState:
     ``"continuity"``, else None (bytes keep the state hashable and
     comparable); ``load_ref_total`` / ``load_ref_n``: the sum of total force
     over the first loaded frames and their number (at most
-    ``params.load_calibration_frames``), the reference of ``load_total``.
+    ``params.load_calibration_frames``), the reference of ``load_total``;
+    ``offset_ref`` / ``offset_held``: the reference of the COP offset and the
+    last loaded frame's COP (world ``(x, z)``), or None before any contact.
     """
 
     spec: PadSpec
@@ -912,6 +994,8 @@ class FeatureState:
     prev_labels: bytes | None = None
     load_ref_total: float = 0.0
     load_ref_n: int = 0
+    offset_ref: tuple | None = None
+    offset_held: tuple | None = None
 
     @property
     def previous_labels(self) -> np.ndarray | None:
@@ -941,7 +1025,7 @@ class FrameFeatures:
     metres; cell coordinates ``(row, col)``.
     """
 
-    vector: np.ndarray        # (10,) or (12,) with the load features
+    vector: np.ndarray        # (10,); (12,) / (14,) with the load / offset features
     cop: np.ndarray           # (2,) world x, z; NaN without contact
     cop_valid: bool
     labels: np.ndarray        # (rows, cols) int8: 0 none, 1 left, 2 right
@@ -969,11 +1053,12 @@ class FeatureSet:
 
     Attributes
     ----------
-    vector : (T, 10) or (T, 12)
+    vector : (T, 10), (T, 12) or (T, 14)
         ``[cop_vx, cop_vz, area_left, area_right, hu1..hu6]`` (:data:`VECTOR_NAMES`),
         Hu scaled per ``params.hu_scaling``, then ``[load_share_left,
-        load_total]`` when ``params.load_features`` (``params.vector_names``);
-        never NaN.
+        load_total]`` when ``params.load_features``, then ``[cop_offset_x,
+        cop_offset_z]`` when ``params.offset_features``
+        (``params.vector_names``); never NaN.
     cop : (T, 2)
         Overall COP, world ``(x, z)`` m; NaN where ``cop_valid`` is False.
     cop_valid : (T,) bool
@@ -1093,9 +1178,18 @@ def initial_state(spec: PadSpec | None = None, params: FeatureParams | None = No
     return FeatureState(spec or PadSpec(), params or FeatureParams())
 
 
-def _assemble(meas: dict, vel: np.ndarray, load: np.ndarray | None) -> np.ndarray:
-    parts = [vel, meas["areas"], meas["hu"]] + ([] if load is None else [load])
+def _assemble(meas: dict, vel: np.ndarray, load: np.ndarray | None, offset: np.ndarray | None) -> np.ndarray:
+    parts = [vel, meas["areas"], meas["hu"]] + ([] if load is None else [load]) + ([] if offset is None else [offset])
     return np.concatenate(parts, axis=1)
+
+
+def _offsets(state: FeatureState, meas: dict):
+    """The COP-offset columns (or None) and the state's new reference and held COP."""
+    p = state.params
+    if not p.offset_features:
+        return None, state.offset_ref, state.offset_held
+    alpha = 1.0 / (float(p.offset_time) * float(state.spec.rate))
+    return _offset_columns(meas["cop"], meas["cop_valid"], state.offset_ref, state.offset_held, min(alpha, 1.0))
 
 
 def _loads(state: FeatureState, meas: dict):
@@ -1122,7 +1216,8 @@ def step(state: FeatureState, frame) -> tuple[FeatureState, FrameFeatures]:
     meas = _measure(levels[None], labels[None], specks[None], spec, params)
     vel = _velocity(meas["cop"], meas["cop_valid"], state.prev_cop, spec.rate)
     load, ref_total, ref_n = _loads(state, meas)
-    vec = _assemble(meas, vel, load)
+    offset, oref, oheld = _offsets(state, meas)
+    vec = _assemble(meas, vel, load, offset)
     valid = bool(meas["cop_valid"][0])
     out = FrameFeatures(
         vector=_frozen(vec[0]), cop=_frozen(meas["cop"][0]), cop_valid=valid, labels=_frozen(labels),
@@ -1132,7 +1227,8 @@ def step(state: FeatureState, frame) -> tuple[FeatureState, FrameFeatures]:
         hu_raw=_frozen(meas["hu_raw"][0]))
     prev = (float(meas["cop"][0, 0]), float(meas["cop"][0, 1])) if valid else None
     return replace(state, last_pair=last_pair, prev_cop=prev, n_frames=state.n_frames + 1,
-                   prev_labels=_label_memory(labels, params), load_ref_total=ref_total, load_ref_n=ref_n), out
+                   prev_labels=_label_memory(labels, params), load_ref_total=ref_total, load_ref_n=ref_n,
+                   offset_ref=oref, offset_held=oheld), out
 
 
 def batch_step(state: FeatureState, frames) -> tuple[FeatureState, FeatureSet]:
@@ -1154,7 +1250,8 @@ def batch_step(state: FeatureState, frames) -> tuple[FeatureState, FeatureSet]:
     meas = _measure(levels, labels, specks, spec, params)
     vel = _velocity(meas["cop"], meas["cop_valid"], state.prev_cop, spec.rate)
     load, ref_total, ref_n = _loads(state, meas)
-    fs = FeatureSet(vector=_assemble(meas, vel, load), cop=meas["cop"], cop_valid=meas["cop_valid"], labels=labels,
+    offset, oref, oheld = _offsets(state, meas)
+    fs = FeatureSet(vector=_assemble(meas, vel, load, offset), cop=meas["cop"], cop_valid=meas["cop_valid"], labels=labels,
                     foot_present=meas["present"], foot_cop=meas["foot_cop"], areas=meas["areas"],
                     foot_force=meas["foot_force"],
                     ankle=meas["ankle"], ankle_cell=meas["ankle_cell"], ankle_valid=meas["ankle_valid"],
@@ -1164,7 +1261,8 @@ def batch_step(state: FeatureState, frames) -> tuple[FeatureState, FeatureSet]:
         prev = (float(meas["cop"][-1, 0]), float(meas["cop"][-1, 1])) if meas["cop_valid"][-1] else None
         memory = _label_memory(labels[-1], params)
     return replace(state, last_pair=last_pair, prev_cop=prev, n_frames=state.n_frames + T,
-                   prev_labels=memory, load_ref_total=ref_total, load_ref_n=ref_n), fs
+                   prev_labels=memory, load_ref_total=ref_total, load_ref_n=ref_n,
+                   offset_ref=oref, offset_held=oheld), fs
 
 
 def extract_features(frames, spec: PadSpec | None = None, params: FeatureParams | None = None) -> FeatureSet:

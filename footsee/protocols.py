@@ -26,7 +26,7 @@ footwork / upper-body / off-pad / not-standing) through
 Feature transforms (:class:`FeatureTransform`), applied to every session's
 features before a model is built or a session recognized:
 
-* ``"none"`` -- the feature vector (the paper's 10 + the load features) as
+* ``"none"`` -- the feature vector (the paper's 10 + the load and COP-offset features) as
   :func:`footsee.features.extract_features` gives it (the pipeline's
   normalization switched off);
 * ``"quiet"`` -- *per-user quiet-stance normalization*

@@ -88,11 +88,15 @@ DECISION_KINDS = ("start", "switch")
 class RecognitionParams:
     """Every setting of the recognizer (defaults: the paper's, §5, unless noted).
 
+    The measured figures below were taken before the COP-offset features
+    (``FeatureParams.offset_features``, :mod:`footsee.features`) joined the
+    default vector; the current rates are in ``figures/real_mocap_table.csv``.
+
     Windows and activity (§5)
         ``look_back`` l = 6 and ``look_ahead`` k = 10 pad frames;
         ``activity_quantile`` 0.999 of chi-square with as many degrees of
-        freedom as used feature dimensions (the paper's 10 -> 29.59; 12 with
-        the default load features -> 32.91), or a fixed
+        freedom as used feature dimensions (the paper's 10 -> 29.59; 14 with
+        the default load and COP-offset features -> 36.12), or a fixed
         ``activity_threshold``; ``min_variance``: database variances at or below
         it mark a dimension as uninformative (ignored in eq. 1);
         ``quiet_variance_floor``: quiet variances are at least this fraction of

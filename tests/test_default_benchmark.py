@@ -48,8 +48,8 @@ def test_default_data_follows_the_protocol(default_data):
 
 
 @pytest.mark.xfail(strict=True, reason="open (recognition issue): measured 0.67 on the default benchmark (paper: ~0.80, "
-                   "same subject); offline with perfect segmentation the features reach 0.38 / 0.58 (onset window "
-                   "k = 10 / 22) and 0.70 with the whole segment (figures/recognition_ceiling.csv); most errors "
+                   "same subject); offline with perfect segmentation the features reach 0.36 / 0.60 (onset window "
+                   "k = 10 / 22) and 0.71 with the whole segment (figures/recognition_ceiling.csv); most errors "
                    "left are kick and punch extents")
 def test_recognition_rate_reaches_the_papers(result):
     print()

@@ -154,8 +154,8 @@ def test_window_and_threshold_sweeps(tiny):
     th = sweeps.threshold_sweep(db, [session], thresholds=(10.0, None))
     assert th["threshold"].iloc[0] == 10.0 and th["default"].tolist() == [False, True]
     # the chi-square 0.999 quantile with one degree of freedom per feature: 10 (the paper's vector, 29.59)
-    # plus the two load features -> 12 dof, 32.91
-    assert th["threshold"].iloc[1] == pytest.approx(32.909, abs=1e-3)
+    # plus the two load and the two COP-offset features -> 14 dof, 36.12
+    assert th["threshold"].iloc[1] == pytest.approx(36.123, abs=1e-3)
 
 
 def test_pad_sweep_rows(tiny):

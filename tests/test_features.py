@@ -13,6 +13,7 @@ from footsee.errors import ValidationError
 from footsee.features import (
     HU_SOURCES,
     LOAD_NAMES,
+    OFFSET_NAMES,
     VECTOR_NAMES,
     FeatureParams,
     FeatureSet,
@@ -215,7 +216,7 @@ def test_raw_hu_kept_and_scaling_parameter():
     np.testing.assert_array_equal(raw.hu_raw, lg.hu_raw)
     np.testing.assert_array_equal(raw.hu, raw.hu_raw[:, :6])
     np.testing.assert_allclose(lg.hu, scale_hu(lg.hu_raw[:, :6], "signed-log", 1e-3))
-    assert lg.hu.shape == (1, 6) and lg.vector.shape == (1, len(VECTOR_NAMES) + len(LOAD_NAMES))
+    assert lg.hu.shape == (1, 6) and lg.vector.shape == (1, len(VECTOR_NAMES) + len(LOAD_NAMES) + len(OFFSET_NAMES))
 
 
 # -- segmentation and labels ---------------------------------------------------
@@ -400,8 +401,9 @@ def test_no_contact_frames_have_defined_features():
         assert np.all(np.isfinite(fs.vector))
         for t in (0, 1, 3):
             assert not fs.cop_valid[t] and np.all(np.isnan(fs.cop[t])) and np.all(np.isnan(fs.foot_cop[t]))
-            # the paper's 10 are 0; the load share is 0.5 (no side), the total load 0
-            np.testing.assert_array_equal(fs.vector[t], np.r_[np.zeros(10), 0.5, 0.0])
+            # the paper's 10 are 0; the load share is 0.5 (no side), the total load 0; the COP offset holds
+            # the last loaded frame's (0 before any contact, and frame 2's foot is its own reference)
+            np.testing.assert_array_equal(fs.vector[t], np.r_[np.zeros(10), 0.5, 0.0, 0.0, 0.0])
             np.testing.assert_array_equal(fs.hu_raw[t], np.zeros(7))
             assert not fs.labels[t].any() and not fs.ankle_valid[t].any()
         np.testing.assert_array_equal(fs.foot_force[[0, 1, 3]], 0.0)
@@ -715,15 +717,17 @@ def test_load_share_and_total_follow_the_weight():
                     _two_feet(90, 30), np.zeros(SPEC.shape, np.uint8)])
     fs = extract_features(seq, SPEC, p)
     share, total = fs.vector[:, 10], fs.vector[:, 11]
-    assert fs.vector.shape == (7, 12) and p.vector_names[10:] == LOAD_NAMES
+    assert fs.vector.shape == (7, 14) and p.vector_names[10:12] == LOAD_NAMES
     np.testing.assert_allclose(share, [0.5, 0.5, 0.5, 1.0, 0.0, (89.5 / 119.0), 0.5])
     # the reference is the standing load of the first two loaded frames (the empty first frame does not count)
     w = 2 * 192 * 59.5  # in level units, (level - 0.5) per sensel
     np.testing.assert_allclose(total, [0.0, 1.0, 1.0, 192 * 119.5 / w, 192 * 59.5 / w,
                                        192 * (89.5 + 29.5) / w, 0.0])
-    paper = extract_features(seq, SPEC, p.with_(load_features=False))
-    assert paper.vector.shape == (7, 10)
+    paper = extract_features(seq, SPEC, p.with_(load_features=False, offset_features=False))
+    assert paper.vector.shape == (7, 10) and paper.params.vector_names == VECTOR_NAMES
     np.testing.assert_array_equal(paper.vector, fs.vector[:, :10])
+    no_offset = extract_features(seq, SPEC, p.with_(offset_features=False))
+    np.testing.assert_array_equal(no_offset.vector, fs.vector[:, :12])
 
 
 def test_load_reference_is_the_running_mean_until_calibrated_and_streams_exactly():
@@ -742,6 +746,58 @@ def test_load_reference_is_the_running_mean_until_calibrated_and_streams_exactly
     s2, first = batch_step(initial_state(SPEC, p), seq[:2])
     _, rest = batch_step(s2, seq[2:])
     np.testing.assert_array_equal(np.concatenate([first.vector, rest.vector]), fs.vector)
+
+
+def _foot_at(col: int, lvl: int = 60) -> np.ndarray:
+    f = np.zeros(SPEC.shape, np.uint8)
+    f[20:40, col:col + 8] = lvl
+    return f
+
+
+def test_cop_offset_is_the_cop_against_an_exponential_mean_hand_computed():
+    # one foot-sized block moved sideways by whole sensels: the COP moves by the pitch per column
+    rate, tau = SPEC.rate, 0.5
+    a = 1.0 / (tau * rate)
+    p = FeatureParams(offset_time=tau)
+    cols = [30, 30, 34, 34, None, 30]
+    seq = np.stack([np.zeros(SPEC.shape, np.uint8) if c is None else _foot_at(c) for c in cols])
+    fs = extract_features(seq, SPEC, p)
+    assert p.vector_names[12:] == OFFSET_NAMES and fs.vector.shape == (6, 14)
+    x = fs.cop[:, 0]
+    d = x[2] - x[0]
+    assert d == pytest.approx(4 * SPEC.pitch) or d == pytest.approx(-4 * SPEC.pitch)
+    # hand-computed recurrence: offset = cop - ref (before the frame); ref += a (cop - ref) on loaded frames
+    ref = x[0]
+    want = []
+    for t, c in enumerate(cols):
+        if c is None:                       # no contact: the last loaded COP against the unchanged reference
+            want.append(x[3] - ref)
+            continue
+        want.append(x[t] - ref)
+        ref += a * (x[t] - ref)
+    np.testing.assert_allclose(fs.vector[:, 12], want, rtol=0, atol=1e-12)
+    assert want[2] == pytest.approx(d) and abs(want[3]) < abs(want[2])  # the step shows, then decays
+    np.testing.assert_allclose(fs.vector[:, 13], 0.0, atol=1e-12)        # no front-back motion
+    # streaming gives the same bits, also when a batch continues from a streaming state
+    state, rows = initial_state(SPEC, p), []
+    for f in seq:
+        state, ff = step(state, f)
+        rows.append(ff.vector)
+    np.testing.assert_array_equal(np.stack(rows), fs.vector)
+    s2, first = batch_step(initial_state(SPEC, p), seq[:3])
+    _, rest = batch_step(s2, seq[3:])
+    np.testing.assert_array_equal(np.concatenate([first.vector, rest.vector]), fs.vector)
+    # an infinite time constant keeps the first loaded frame as the reference
+    fixed = extract_features(seq, SPEC, p.with_(offset_time=float("inf")))
+    np.testing.assert_allclose(fixed.vector[:, 12], [0, 0, d, d, d, 0], atol=1e-12)
+
+
+def test_offset_parameters_are_validated():
+    for bad in (0.0, -1.0, float("nan"), True):
+        with pytest.raises(ValidationError, match="offset_time"):
+            FeatureParams(offset_time=bad)
+    with pytest.raises(ValidationError, match="offset_features"):
+        FeatureParams(offset_features=1)
 
 
 def test_load_parameters_are_validated():

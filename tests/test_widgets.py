@@ -13,6 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from footsee.database import Database, Take, covering_segments, load_database
 from footsee.errors import ValidationError
+from footsee.features import FeatureParams
 from footsee.labels import QUIET, Segment
 from footsee.motion import Motion
 from footsee.pipeline import model_from_database
@@ -153,8 +154,12 @@ def test_labeller_marks_cut_older_ones_and_tile_the_take(synthetic):
         lab.remove(10)
 
 
+#: without the COP-offset features, whose slow reference lets a stance's offset linger after it (tested below)
+NO_OFFSET = FeatureParams(offset_features=False)
+
+
 def test_labeller_suggests_the_known_active_stretch(synthetic):
-    lab = Labeller(synthetic, padding=2)
+    lab = Labeller(synthetic, padding=2, features=NO_OFFSET)
     # quiet frames are identical (their activity is floating-point rounding only, far below the threshold);
     # the stretch on one foot, and frame B where the COP jumps back (a COP velocity), are active
     quiet = np.r_[lab.activity[:A], lab.activity[B + 1:]]
@@ -166,6 +171,22 @@ def test_labeller_suggests_the_known_active_stretch(synthetic):
     lab.suggest()
     assert lab.accept(0, "weight-transfer/-/left") == 0
     assert lab.marks() == (Mark("weight-transfer/-/left", A - 2, B + 3),)
+
+
+def test_labeller_with_the_default_features_sees_the_cop_offset_decay(synthetic, explorer):
+    lab = Labeller(synthetic, padding=0)
+    assert lab.features.params == FeatureParams()
+    # before the stance nothing moves; during it the COP offset (and the rest) is active
+    assert np.all(lab.activity[:A] < lab.threshold / 10)
+    assert np.all(lab.activity[A:B + 1] > 10 * lab.threshold)
+    # after it the COP is back but its slow reference is not: the offset decays, and with it the activity
+    after = lab.activity[B + 1:]
+    assert np.all(np.diff(after) <= 1e-9) and after[0] > after[-1] > 0
+    (start, end), = lab.suggest()
+    assert start == A and B + 1 <= end < T_PAD
+    np.testing.assert_array_equal(Labeller(synthetic, padding=0, features=NO_OFFSET).activity[:A], lab.activity[:A])
+    with pytest.raises(ValidationError, match="either a model or feature parameters"):
+        Labeller(synthetic, model=explorer.model(), features=NO_OFFSET)
 
 
 def test_labeller_starts_from_existing_segments(small):
@@ -220,7 +241,7 @@ def test_labeller_widget_mark_save_and_read_back(synthetic, tmp_path):
 
 
 def test_labeller_widget_suggest_and_remove(synthetic):
-    lab = Labeller(synthetic, padding=1)
+    lab = Labeller(synthetic, padding=1, features=NO_OFFSET)
     lab.widget()
     c = lab.controls
     view0 = c.view.value

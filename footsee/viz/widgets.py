@@ -42,7 +42,7 @@ import numpy as np
 from ..database import Database, Take
 from ..errors import ValidationError
 from ..evaluation import Evaluation, evaluate
-from ..features import FeatureSet
+from ..features import FeatureParams, FeatureSet
 from ..labels import QUIET, Segment, all_classes, class_key, parse_class
 from ..normalization import NormalizationParams, normalize
 from ..paths import data_dir
@@ -634,6 +634,9 @@ class Labeller(_TakeScrubber):
         take's first ``quiet_seconds`` seconds (the capture protocol starts
         every take standing still, §4.1), its variances floored as in
         :func:`footsee.recognition.quiet_model` against the whole take's spread.
+    features : FeatureParams, optional
+        The feature parameters when no ``model`` is given (default
+        :class:`~footsee.features.FeatureParams`); a model brings its own.
     threshold : float, optional
         Activity threshold for suggestions (default: the quiet model's).
     padding, min_length
@@ -645,12 +648,14 @@ class Labeller(_TakeScrubber):
 
     def __init__(self, take, model: FootSeeModel | None = None, threshold: float | None = None,
                  padding: int = 2, min_length: int = 2, quiet_seconds: float = 2.0, existing: bool = True,
-                 renderer: str = "stick", view="oblique"):
+                 renderer: str = "stick", view="oblique", features: FeatureParams | None = None):
         self.take = _one_take(take)
         self.model = model
         self.padding, self.min_length = int(padding), int(min_length)
         self.renderer, self.view = renderer, view
-        self.features = take_features(self.take, None if model is None else model.features)
+        if model is not None and features is not None and features != model.features:
+            raise ValidationError("Labeller: give either a model or feature parameters, not both")
+        self.features = take_features(self.take, features if model is None else model.features)
         if model is not None:
             X = model.vectors(self.features)
             self.quiet: QuietModel = model.recognition.quiet
