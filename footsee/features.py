@@ -40,7 +40,8 @@ features (:data:`OFFSET_NAMES`)::
 the overall COP (world ``x, z``, metres) minus a slow reference: the
 exponential mean of the COP over the loaded frames so far, time constant
 ``offset_time`` (4 s; the first loaded frame is its own reference; a frame
-without contact repeats the last loaded frame's offset; 0 before any contact).
+without contact holds the last loaded frame's COP against the reference,
+which moves only on loaded frames; 0 before any contact).
 The paper's COP velocity shows a weight shift only while it happens, as a
 few noisy frames; the offset shows where the weight *is* for as long as it
 stays there (on the support foot during a kick or a knee lift, forward in a
@@ -222,8 +223,8 @@ default 1e-7). ``"raw"`` keeps the raw values. The raw Hu 1..7 are always kept i
 
 Frames with no foot: areas 0, Hu 0 (raw and scaled), COP velocity 0, COP and
 per-foot COP NaN with ``cop_valid`` False, load share 0.5 and total load 0,
-COP offset held from the last loaded frame (0 before any); the vector never
-holds NaN.
+COP offset of the last loaded frame's COP against the (unmoved) reference
+(0 before any contact); the vector never holds NaN.
 
 Weights: the COP and the ``"pressure"`` image use the pad levels as pressure
 (proportional to kPa up to the calibration's half-level offset).
@@ -231,6 +232,7 @@ Weights: the COP and the ``"pressure"`` image use the pad levels as pressure
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
@@ -348,9 +350,11 @@ class FeatureParams:
         module docstring) after the load features; ``False``: leave them out.
     offset_time
         Seconds, the time constant of the COP offset's reference (an
-        exponential mean over loaded frames, weight ``1 / (offset_time *
-        rate)`` per frame); ``inf`` keeps the first loaded frame's COP as a
-        fixed reference. Default 4 s.
+        exponential mean over loaded frames, weight ``min(1, 1 /
+        (offset_time * rate))`` per frame, so any ``offset_time <= 1 / rate``
+        makes the offset the COP minus the previous loaded frame's COP);
+        ``inf`` keeps the first loaded frame's COP as a fixed reference.
+        Default 4 s.
     max_cross_width
         Metres. With ``"continuity"``, two feet that both continue from the
         previous frame with centroids more than this apart left-right are
@@ -412,8 +416,9 @@ class FeatureParams:
             raise ValidationError(f"FeatureParams: load_calibration_frames must be an integer >= 1, got {n!r}")
         if not isinstance(self.offset_features, (bool, np.bool_)):
             raise ValidationError(f"FeatureParams: offset_features must be True or False, got {self.offset_features!r}")
-        if isinstance(self.offset_time, bool) or not (self.offset_time > 0):
-            raise ValidationError(f"FeatureParams: offset_time must be a positive number of seconds, got {self.offset_time!r}")
+        t = self.offset_time
+        if isinstance(t, (bool, np.bool_)) or not isinstance(t, numbers.Real) or not (t > 0):
+            raise ValidationError(f"FeatureParams: offset_time must be a positive number of seconds, got {t!r}")
 
     @property
     def vector_names(self) -> tuple[str, ...]:
@@ -944,8 +949,9 @@ def _offset_columns(cop: np.ndarray, valid: np.ndarray, ref, held, alpha: float)
     A loaded frame's offset is its COP minus the reference before it (the
     first loaded frame is its own reference), then the reference moves towards
     the COP by the fraction ``alpha`` (an exponential mean over loaded frames).
-    A frame without contact repeats the last loaded COP's offset against the
-    unchanged reference (0 before any contact). One scalar recurrence serves
+    A frame without contact gives the last loaded COP minus the reference as
+    that frame left it (it moves on loaded frames only; 0 before any
+    contact). One scalar recurrence serves
     both paths, so batch and streaming agree bitwise.
     """
     T = cop.shape[0]

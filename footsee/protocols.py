@@ -314,12 +314,14 @@ def default_transform(protocol: str) -> str:
     ``"none"`` for ``"same-subject"`` (the database is the user's own, and
     normalizing each session by its own quiet stance measured worse), and
     ``"quiet"`` for ``"cross-subject"`` and ``"train-test"`` (another
-    performer's feet and stance). Measured (hat matcher, tempo variants and
-    label scores as committed; ``figures/real_mocap_table.csv``): same
-    subject 0.592 none / 0.523 quiet; cross subject 0.372 none / 0.404 quiet
-    (footwork 0.590 / 0.603, false alarms 59 / 33), DTW 0.350 / 0.412. Before
-    the tempo variants the cross-subject overall rates were 0.354 / 0.354
-    (hat, false alarms 56 / 38) and 0.350 / 0.394 (DTW).
+    performer's feet and stance). Measured (hat matcher, the committed
+    defaults; ``figures/real_mocap_table.csv``): same subject 0.610 none /
+    0.556 quiet; cross subject 0.394 none / 0.422 quiet (footwork 0.609 /
+    0.622, false alarms 62 / 40), DTW 0.419 / 0.433. Before the COP-offset
+    features: same subject 0.592 / 0.523, cross subject 0.372 / 0.404
+    (false alarms 59 / 33), DTW 0.350 / 0.412; before the tempo variants
+    too, cross subject 0.354 / 0.354 (hat, false alarms 56 / 38) and 0.350
+    / 0.394 (DTW).
     """
     if protocol in ("cross-subject", "train-test"):
         return "quiet"

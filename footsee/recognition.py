@@ -196,7 +196,8 @@ class RecognitionParams:
         1.2x slower than the database's by design, not the real performers,
         so the symmetric pair 0.8 = 1 / 1.25 stays. With the variants a
         higher activity threshold helps the default benchmark (50: 0.73, 100:
-        0.69; ``figures/sweep_threshold.csv``) but not HDM05 (50: same
+        0.69 before the COP offsets, 0.73 / 0.71 with them;
+        ``figures/sweep_threshold.csv``) but not HDM05 (50: same
         subject 0.599 -> 0.567, cross unchanged, cached sessions), so the
         chi-square default stays. The templates triple:
         the onset search and the model building take about three times as
@@ -393,8 +394,8 @@ class LabelledFeatures:
 
     ``features``: (T, D) pad-rate feature vectors (the paper: D = 10,
     ``[cop_vx, cop_vz, area_left, area_right, hu1..hu6]``; the workbench's
-    default adds ``load_share_left, load_total``: D = 12,
-    :mod:`footsee.features`). ``segments``: the
+    default adds ``load_share_left, load_total`` and ``cop_offset_x,
+    cop_offset_z``: D = 14, :mod:`footsee.features`). ``segments``: the
     take's labelled :class:`~footsee.labels.Segment` s; only ``pad_start`` /
     ``pad_end`` are used (``pad_end`` beyond ``T`` is clipped to ``T``).
     """
@@ -790,7 +791,9 @@ def tempo_variant(take: LabelledFeatures, rate: float, velocity_dims: Sequence[i
     by ``rate`` and rounded (half up), at least one frame long. The other
     features are kept as they are (a faster squat's larger load swing is
     not modelled; a compressed COP velocity, the protocols' ``coplog``
-    transform, is scaled only approximately).
+    transform, is scaled only approximately; the COP offsets are resampled
+    as they are, although a slower performance would let their 4 s
+    reference drift further).
     ``RecognitionParams.tempo_variants`` adds such copies of every database
     take as templates; the take id is ``"<id>@x<rate>"``.
 

@@ -759,43 +759,58 @@ def test_cop_offset_is_the_cop_against_an_exponential_mean_hand_computed():
     rate, tau = SPEC.rate, 0.5
     a = 1.0 / (tau * rate)
     p = FeatureParams(offset_time=tau)
-    cols = [30, 30, 34, 34, None, 30]
+    cols = [None, 30, 30, 34, 34, None, 30]
     seq = np.stack([np.zeros(SPEC.shape, np.uint8) if c is None else _foot_at(c) for c in cols])
     fs = extract_features(seq, SPEC, p)
-    assert p.vector_names[12:] == OFFSET_NAMES and fs.vector.shape == (6, 14)
+    assert p.vector_names[12:] == OFFSET_NAMES and fs.vector.shape == (7, 14)
     x = fs.cop[:, 0]
-    d = x[2] - x[0]
+    d = x[3] - x[1]
     assert d == pytest.approx(4 * SPEC.pitch) or d == pytest.approx(-4 * SPEC.pitch)
     # hand-computed recurrence: offset = cop - ref (before the frame); ref += a (cop - ref) on loaded frames
-    ref = x[0]
+    ref, last = None, None
     want = []
     for t, c in enumerate(cols):
-        if c is None:                       # no contact: the last loaded COP against the unchanged reference
-            want.append(x[3] - ref)
+        if c is None:  # no contact: 0 before any, else the last loaded COP against the reference as it stands
+            want.append(0.0 if last is None else last - ref)
             continue
+        if ref is None:
+            ref = x[t]
+        last = x[t]
         want.append(x[t] - ref)
         ref += a * (x[t] - ref)
     np.testing.assert_allclose(fs.vector[:, 12], want, rtol=0, atol=1e-12)
-    assert want[2] == pytest.approx(d) and abs(want[3]) < abs(want[2])  # the step shows, then decays
+    assert want[3] == pytest.approx(d) and abs(want[4]) < abs(want[3])  # the step shows, then decays
+    assert want[0] == 0.0 and want[5] != 0.0
     np.testing.assert_allclose(fs.vector[:, 13], 0.0, atol=1e-12)        # no front-back motion
-    # streaming gives the same bits, also when a batch continues from a streaming state
+    # streaming gives the same bits; so does a batch continued from a streaming state, and the other way
     state, rows = initial_state(SPEC, p), []
-    for f in seq:
+    for n, f in enumerate(seq):
         state, ff = step(state, f)
         rows.append(ff.vector)
+        if n == 3:
+            mid = state
     np.testing.assert_array_equal(np.stack(rows), fs.vector)
+    _, rest = batch_step(mid, seq[4:])
+    np.testing.assert_array_equal(rest.vector, fs.vector[4:])
     s2, first = batch_step(initial_state(SPEC, p), seq[:3])
-    _, rest = batch_step(s2, seq[3:])
-    np.testing.assert_array_equal(np.concatenate([first.vector, rest.vector]), fs.vector)
+    tail = []
+    for f in seq[3:]:
+        s2, ff = step(s2, f)
+        tail.append(ff.vector)
+    np.testing.assert_array_equal(np.concatenate([first.vector, np.stack(tail)]), fs.vector)
     # an infinite time constant keeps the first loaded frame as the reference
     fixed = extract_features(seq, SPEC, p.with_(offset_time=float("inf")))
-    np.testing.assert_allclose(fixed.vector[:, 12], [0, 0, d, d, d, 0], atol=1e-12)
+    np.testing.assert_allclose(fixed.vector[:, 12], [0, 0, 0, d, d, d, 0], atol=1e-12)
+    # a time constant below one frame is clamped: the offset is the COP minus the previous loaded COP
+    fast = extract_features(seq, SPEC, p.with_(offset_time=0.5 / rate))
+    np.testing.assert_allclose(fast.vector[:, 12], [0, 0, 0, d, 0, 0, -d], atol=1e-12)
 
 
 def test_offset_parameters_are_validated():
-    for bad in (0.0, -1.0, float("nan"), True):
+    for bad in (0.0, -1.0, float("nan"), -float("inf"), True, np.True_, "4", None, np.array([4.0])):
         with pytest.raises(ValidationError, match="offset_time"):
             FeatureParams(offset_time=bad)
+    assert FeatureParams(offset_time=np.float64(2.0)).offset_time == 2.0
     with pytest.raises(ValidationError, match="offset_features"):
         FeatureParams(offset_features=1)
 

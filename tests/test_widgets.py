@@ -173,18 +173,23 @@ def test_labeller_suggests_the_known_active_stretch(synthetic):
     assert lab.marks() == (Mark("weight-transfer/-/left", A - 2, B + 3),)
 
 
-def test_labeller_with_the_default_features_sees_the_cop_offset_decay(synthetic, explorer):
-    lab = Labeller(synthetic, padding=0)
-    assert lab.features.params == FeatureParams()
-    # before the stance nothing moves; during it the COP offset (and the rest) is active
+def test_labeller_with_the_cop_offsets_sees_them_decay(synthetic, explorer):
+    # without a model the Labeller leaves the COP offsets out (their tails would join the suggestions)
+    assert Labeller(synthetic).features.params == NO_OFFSET == widgets.LABELLER_FEATURES
+    lab = Labeller(synthetic, padding=0, features=FeatureParams())
+    plain = Labeller(synthetic, padding=0, features=NO_OFFSET)
+    assert lab.features.params.offset_features and lab.features.vector.shape[1] == 14
+    # before the stance nothing moves; during it everything is active
     assert np.all(lab.activity[:A] < lab.threshold / 10)
     assert np.all(lab.activity[A:B + 1] > 10 * lab.threshold)
-    # after it the COP is back but its slow reference is not: the offset decays, and with it the activity
-    after = lab.activity[B + 1:]
-    assert np.all(np.diff(after) <= 1e-9) and after[0] > after[-1] > 0
+    # after it the COP is back but its slow reference is not: the offset decays, and with it the activity,
+    # which stays above the threshold for a while; without the offsets the frames after B are flat and quiet
+    after, flat = lab.activity[B + 1:], plain.activity[B + 1:]
+    assert after[0] > lab.threshold and np.all(np.diff(after) <= 1e-9) and after[0] > 2 * after[-1]
+    assert np.ptp(flat) < 1e-9 * max(1.0, float(flat.max())) and flat.max() < plain.threshold
     (start, end), = lab.suggest()
-    assert start == A and B + 1 <= end < T_PAD
-    np.testing.assert_array_equal(Labeller(synthetic, padding=0, features=NO_OFFSET).activity[:A], lab.activity[:A])
+    assert plain.suggest() == ((A, B + 1),)
+    assert start == A and B + 1 < end < T_PAD
     with pytest.raises(ValidationError, match="either a model or feature parameters"):
         Labeller(synthetic, model=explorer.model(), features=NO_OFFSET)
 

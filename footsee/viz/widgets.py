@@ -60,6 +60,7 @@ __all__ = [
     "Mark",
     "LabellerControls",
     "Labeller",
+    "LABELLER_FEATURES",
     "active_runs",
     "tile_segments",
     "label_options",
@@ -621,6 +622,10 @@ class LabellerControls:
     output: object
 
 
+#: The Labeller's feature parameters when it has no model: the defaults without the COP offsets.
+LABELLER_FEATURES = FeatureParams(offset_features=False)
+
+
 class Labeller(_TakeScrubber):
     """Mark quiet and action stretches of a take, with suggestions from the activity score.
 
@@ -635,8 +640,13 @@ class Labeller(_TakeScrubber):
         every take standing still, §4.1), its variances floored as in
         :func:`footsee.recognition.quiet_model` against the whole take's spread.
     features : FeatureParams, optional
-        The feature parameters when no ``model`` is given (default
-        :class:`~footsee.features.FeatureParams`); a model brings its own.
+        The feature parameters when no ``model`` is given; a model brings its
+        own. Default: :data:`LABELLER_FEATURES`, the defaults without the COP
+        offsets, whose slow reference lets an action's offset linger after it
+        and adds tails to the suggestions (measured on
+        ``small_example(1)``: 10 suggestions, each on one action, without
+        them; 12 with them, four of them 6-7 frame tails after an action and
+        one merging two actions).
     threshold : float, optional
         Activity threshold for suggestions (default: the quiet model's).
     padding, min_length
@@ -655,6 +665,8 @@ class Labeller(_TakeScrubber):
         self.renderer, self.view = renderer, view
         if model is not None and features is not None and features != model.features:
             raise ValidationError("Labeller: give either a model or feature parameters, not both")
+        if model is None and features is None:
+            features = LABELLER_FEATURES
         self.features = take_features(self.take, features if model is None else model.features)
         if model is not None:
             X = model.vectors(self.features)
