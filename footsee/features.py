@@ -951,8 +951,8 @@ def _offset_columns(cop: np.ndarray, valid: np.ndarray, ref, held, alpha: float)
     the COP by the fraction ``alpha`` (an exponential mean over loaded frames).
     A frame without contact gives the last loaded COP minus the reference as
     that frame left it (it moves on loaded frames only; 0 before any
-    contact). One scalar recurrence serves
-    both paths, so batch and streaming agree bitwise.
+    contact). One scalar recurrence serves both paths, so batch and
+    streaming agree bitwise.
     """
     T = cop.shape[0]
     out = np.zeros((T, 2))
