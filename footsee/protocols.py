@@ -301,10 +301,17 @@ def default_params(protocol: str) -> RecognitionParams:
     not the user): a label scored by its :data:`CROSS_SUBJECT_LABEL_NEIGHBOURS`
     nearest templates.
     """
-    if protocol in ("cross-subject", "train-test"):
+    if _user_not_in_database(protocol):
         return RecognitionParams(label_neighbours=CROSS_SUBJECT_LABEL_NEIGHBOURS)
+    return RecognitionParams()
+
+
+def _user_not_in_database(protocol: str) -> bool:
+    """Whether the database's performers are not the user (cross subject, train/test); checks the name."""
+    if protocol in ("cross-subject", "train-test"):
+        return True
     if protocol == "same-subject":
-        return RecognitionParams()
+        return False
     raise ValidationError(f"protocol must be one of {PROTOCOLS + ('train-test',)}, got {protocol!r}")
 
 
@@ -323,11 +330,7 @@ def default_transform(protocol: str) -> str:
     too, cross subject 0.354 / 0.354 (hat, false alarms 56 / 38) and 0.350
     / 0.394 (DTW).
     """
-    if protocol in ("cross-subject", "train-test"):
-        return "quiet"
-    if protocol == "same-subject":
-        return "none"
-    raise ValidationError(f"protocol must be one of {PROTOCOLS + ('train-test',)}, got {protocol!r}")
+    return "quiet" if _user_not_in_database(protocol) else "none"
 
 
 def _transform(transform, protocol: str) -> FeatureTransform:
