@@ -12,9 +12,12 @@ name                     writes
 ``fig4``                 ``fig4_step_angles.png`` + ``.csv``: leading-leg joint angles per step type
                          (Fig. 4) and their spread across repetitions
 ``recognition``          on the default data (§7): ``recognition_rates.csv`` (per class, with the
-                         error kinds), ``recognition_matchers.csv`` (three matchers x normalization
-                         on/off), ``recognition_summary.json``, ``recognition_timeline.png`` (§5)
-                         and ``fig6_panel.png`` (Fig. 6)
+                         error kinds; the test sessions of the other performer),
+                         ``recognition_rates_same_performer.csv`` (the same for the paper's protocol,
+                         sessions by the database's performer), ``recognition_matchers.csv`` (both
+                         sets of sessions x three matchers x normalization on/off),
+                         ``recognition_summary.json``, ``recognition_timeline.png`` (§5) and
+                         ``fig6_panel.png`` (Fig. 6)
 ``pad``                  ``pad_comparison.csv`` + ``.png``: the paper's pad against 0.25 in and/or
                          24 Hz (§8), re-simulated on the small example data (the full version on the
                          default data is ``python -m experiments.sweeps --only pad``)
@@ -42,6 +45,7 @@ if str(_ROOT) not in sys.path:  # run as a file
     sys.path.insert(0, str(_ROOT))
 
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 
 from experiments.fig_common import (describe, figures_dir, recognition_data, save_figure, save_json,  # noqa: E402
                                     save_table)
@@ -89,9 +93,22 @@ def make_recognition(out: Path, quick: bool = False) -> list[Path]:
             "sessions": [s.name for s in sessions], "summary": summary(ev, rr.model.params),
             "by_session": ev.to_dict()["by_session"], "by_kind": ev.to_dict()["by_kind"],
             "params": rr.model.params.to_dict(), "activity_threshold": float(rr.model.recognition.quiet.threshold)}
-    paths = [save_table(rate_table(ev), out / "recognition_rates.csv"),
-             save_table(comp.drop(columns=["seconds"]), out / "recognition_matchers.csv"),
-             save_json(info, out / "recognition_summary.json")]
+    paths = [save_table(rate_table(ev), out / "recognition_rates.csv")]
+    if not quick:  # the paper's protocol: the same database, four sessions by its own performer
+        from footsee.synth.sessions import load_same_performer
+
+        same = load_same_performer()
+        same_rr = run_recognition(db, same, model=rr.model)
+        sev = same_rr.evaluation
+        print(f"  the paper's protocol (same performer): {sev.n_correct}/{sev.n} = {100 * sev.rate:.1f} % "
+              f"({sev.false_alarms} false alarms)")
+        comp = pd.concat({"other performer": comp,
+                          "same performer": comparison_table(db, same, db_features=dbf)}, names=["sessions"])
+        info["same_performer"] = {"sessions": [s.name for s in same], "summary": summary(sev, rr.model.params),
+                                  "by_session": sev.to_dict()["by_session"], "by_kind": sev.to_dict()["by_kind"]}
+        paths.append(save_table(rate_table(sev), out / "recognition_rates_same_performer.csv"))
+    paths += [save_table(comp.drop(columns=["seconds"]), out / "recognition_matchers.csv"),
+              save_json(info, out / "recognition_summary.json")]
     run = rr.runs[0]
     t1 = min(45.0, len(run.activity) / run.take.pressure.spec.rate)
     paths.append(save_figure(timeline_figure(run, rr.model.recognition.quiet.threshold, 0.0, t1,

@@ -1,7 +1,8 @@
 """Offline nearest-neighbour ceilings of recognition, beside the online recognizer (footsee.ceiling).
 
 For each protocol -- the default benchmark (default database vs the four
-sessions of the other subject) and, when the shared data is present, HDM05
+sessions of the other subject), the paper's protocol on the default data (the
+same database vs four sessions by its own performer) and, when the shared data is present, HDM05
 same subject (leave one recording out within each performer) and cross
 subject (each performer held out) -- every test action is classified with
 its labelled segment known, by its nearest database action under the onset
@@ -32,7 +33,6 @@ import numpy as np
 import pandas as pd
 
 from footsee.ceiling import action_samples, ceiling_rates, nearest_labels, segment_dtw_distances, window_distances
-from footsee.database import load_database
 from footsee.labels import kind_of, register_class
 from footsee.paths import PROJECT_ROOT, shared_path
 from footsee.pipeline import evaluate_sessions, labelled_features, model_from_database
@@ -66,18 +66,23 @@ def _predict(test, train, var, allowed=None):
 
 
 def default_benchmark() -> list[dict]:
-    from footsee.synth.sessions import ensure_default
+    """The default database against the four sessions of the other performer (the default benchmark) and
+    against the four of the paper's protocol (its own performer)."""
+    from footsee.synth.sessions import load_default, load_same_performer
 
-    paths = ensure_default(progress=False)
-    db = load_database(paths["db"])
-    sessions = [load_database(paths[f"session_{n}"]) for n in range(1, 5)]
+    db, other = load_default()
     model = model_from_database(db)
     quiet = model.recognition.quiet
     train = action_samples(model.recognition.takes[:model.recognition.n_recorded], quiet)  # no tempo variants
-    test_lf = [labelled_features(s.takes[0], model.features, normalization=model.normalization) for s in sessions]
-    test = action_samples(test_lf, quiet)
-    preds = _predict(test, train, model.recognition.variance)
-    return _rows("default benchmark (cross subject)", [s.label for s in test], preds, evaluate_sessions(model, sessions))
+    rows = []
+    for protocol, sessions in (("default benchmark (cross subject)", other),
+                               ("default data, same performer (paper's protocol)", load_same_performer())):
+        test_lf = [labelled_features(s.takes[0], model.features, normalization=model.normalization)
+                   for s in sessions]
+        test = action_samples(test_lf, quiet)
+        preds = _predict(test, train, model.recognition.variance)
+        rows += _rows(protocol, [s.label for s in test], preds, evaluate_sessions(model, sessions))
+    return rows
 
 
 def hdm05(workers: int) -> list[dict]:

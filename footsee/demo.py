@@ -2,7 +2,9 @@
 
 Builds (or reuses) the default database and the four test sessions, runs the
 online controller over the sessions (pad frames in at 12 Hz, avatar frames out
-at 60 Hz with the fixed latency), prints the recognition table of §7, and
+at 60 Hz with the fixed latency), prints the recognition table of §7 (the
+test sessions are by another performer), then the rate under the paper's own
+protocol (four sessions by the database's performer, recognizer alone), and
 writes into one output folder: figures (pressure with labelled feet, joint
 angles per step type, the Fig. 6 panel, the recognition timeline, the 3D
 avatar), an animation of a session excerpt (GIF and MP4, at most 20 s), the
@@ -38,7 +40,7 @@ def run_demo(out: str | Path = "out/demo", data: str | Path | None = None, sessi
     from . import controller as ctl
     from .database import load_database
     from .evaluation import evaluate
-    from .pipeline import model_from_database, take_features
+    from .pipeline import evaluate_sessions, model_from_database, take_features
     from .synth.sessions import ensure_default
 
     t_start = time.perf_counter()
@@ -86,6 +88,12 @@ def run_demo(out: str | Path = "out/demo", data: str | Path | None = None, sessi
         _log(ev.by_session().to_string())
     _log(f"\noverall: {ev.rate:.3f} ({ev.n_correct}/{ev.n}); false alarms in quiet standing: {ev.false_alarms}")
     _log("error kinds: " + ", ".join(f"{k}: {v}" for k, v in ev.errors().items()))
+    same_names = [k for k in sorted(paths) if k.startswith("same_performer_")]
+    if sessions is not None:
+        same_names = same_names[:sessions]
+    same_ev = evaluate_sessions(model, [load_database(paths[k]) for k in same_names])
+    _log(f"the paper's protocol (§7: {len(same_names)} sessions by the database's own performer, recognizer): "
+         f"{same_ev.rate:.3f} ({same_ev.n_correct}/{same_ev.n}); false alarms: {same_ev.false_alarms}")
 
     t = time.perf_counter()
     _log("\n4/5 figures")
@@ -112,6 +120,7 @@ def run_demo(out: str | Path = "out/demo", data: str | Path | None = None, sessi
     lat = {name: _latency(run) for name, run, _ in runs}
     summary = {
         "recognition": ev.to_dict(),
+        "recognition_same_performer": same_ev.to_dict(),
         "database": {"takes": len(db), "minutes": db.duration / 60, "actions": db.counts()},
         "sessions": {s.name: {"minutes": s.duration / 60, "actions": len(s.takes[0].actions)} for s in sess},
         "latency": lat,

@@ -1,7 +1,9 @@
-"""The default benchmark: the default database against the four test sessions of another subject.
+"""The default benchmark: the default database against the four test sessions of another subject;
+and the paper's own protocol: the same database against four sessions by its own performer.
 
 Built once per test session (cached under data/default), then every check
-reads the same results. The paper's figure is about 80 % recognition (§7).
+reads the same results. The paper's figure is about 80 % recognition (§7),
+over test sessions by the database's performer.
 """
 
 import numpy as np
@@ -10,7 +12,7 @@ import pytest
 from footsee.database import load_database
 from footsee.labels import procedural_classes
 from footsee.pipeline import evaluate_sessions, model_from_database
-from footsee.synth.sessions import ensure_default
+from footsee.synth.sessions import DEFAULT_SEEDS, ensure_default, load_same_performer
 from footsee.synth.subject import DATABASE_SUBJECT, TEST_SUBJECT
 
 pytestmark = pytest.mark.slow
@@ -31,6 +33,16 @@ def result(default_data):
     return evaluate_sessions(model, sessions)
 
 
+@pytest.fixture(scope="module")
+def same_performer(default_data):
+    return load_same_performer()
+
+
+@pytest.fixture(scope="module")
+def same_result(default_data, same_performer):
+    return evaluate_sessions(model_from_database(default_data[0]), same_performer)
+
+
 def test_default_data_follows_the_protocol(default_data):
     db, sessions = default_data
     # about 5.5 minutes, about 49 actions covering the whole repertoire
@@ -47,8 +59,9 @@ def test_default_data_follows_the_protocol(default_data):
     assert abs(TEST_SUBJECT.tempo / DATABASE_SUBJECT.tempo - 1) >= 0.15
 
 
-@pytest.mark.xfail(strict=True, reason="open (recognition issue): measured 0.67 on the default benchmark (paper: ~0.80, "
-                   "same subject); offline with perfect segmentation the features reach 0.36 / 0.60 (onset window "
+@pytest.mark.xfail(strict=True, reason="open (recognition issue): measured 0.67 on the default benchmark, across "
+                   "performers (paper: ~0.80, same performer; the paper's protocol on the default data measures "
+                   "0.85, test_same_performer_reaches_the_papers_figure); offline with perfect segmentation the features reach 0.36 / 0.60 (onset window "
                    "k = 10 / 22) and 0.71 with the whole segment (figures/recognition_ceiling.csv); most errors "
                    "left are kick and punch extents")
 def test_recognition_rate_reaches_the_papers(result):
@@ -59,6 +72,39 @@ def test_recognition_rate_reaches_the_papers(result):
     print("errors:", result.errors())
     assert result.n >= 100
     assert result.rate >= 0.80
+
+
+def test_same_performer_sessions_follow_the_papers_protocol(default_data, same_performer):
+    db = default_data[0]
+    assert len(same_performer) == 4
+    assert sum(s.duration for s in same_performer) > 600
+    assert sum(len(s.takes[0].actions) for s in same_performer) >= 100
+    assert all(s.takes[0].performer == DATABASE_SUBJECT.name for s in same_performer)
+    for s in same_performer:
+        assert s.counts() == {c: 1 for c in procedural_classes()}
+    # fresh motion: seeds of their own, and no session frame equals a database frame
+    seeds = {t.get("seed") for t in db} | {s.takes[0].get("seed") for s in default_data[1]}
+    assert not seeds & {s.takes[0].get("seed") for s in same_performer}
+    assert set(DEFAULT_SEEDS["same_performer_sessions"]).isdisjoint(DEFAULT_SEEDS["sessions"])
+    db_roots = {r.tobytes() for t in db for r in np.asarray(t.motion.root_positions, dtype=float)}
+    for s in same_performer:
+        root = np.asarray(s.takes[0].motion.root_positions, dtype=float)
+        moving = root[np.linalg.norm(root - root[0], axis=1) > 0.01]
+        assert len(moving) > 1000
+        assert not any(r.tobytes() in db_roots for r in moving)
+
+
+def test_same_performer_reaches_the_papers_figure(same_result):
+    """The paper's protocol (§7: test sessions by the database's performer), the default settings:
+    measured 0.85 (85/100), 3 false alarms. Two other seed sets for the four sessions (8201-8204,
+    8301-8304) measured 0.85 and 0.80."""
+    print()
+    print(same_result.by_class().to_string())
+    print(f"same performer: rate {same_result.rate:.3f} over {same_result.n} actions; "
+          f"false alarms {same_result.false_alarms}")
+    assert same_result.n >= 100
+    assert same_result.rate >= 0.80
+    assert same_result.false_alarms <= 10
 
 
 def test_false_alarms_are_counted_apart(result):

@@ -13,14 +13,18 @@ default data deterministically from fixed seeds: a database of about 5.5
 minutes holding 49 action occurrences that cover the whole repertoire
 (performed by :data:`DATABASE_SUBJECT`), and four test sessions of together
 more than 10 minutes and 100 actions performed by :data:`TEST_SUBJECT`, a
-different body with another tempo and style. :func:`ensure_default` caches them
-under ``data/default/``.
+different body with another tempo and style (the default benchmark: recognition
+across performers, harder than the paper's). :func:`same_performer_sessions`
+are four more sessions of the same length by the database's own performer,
+from other seeds: the paper's protocol (§7: "same performer as the
+database"). :func:`ensure_default` caches all of them under ``data/default/``.
 """
 
 from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Sequence
 
@@ -45,6 +49,9 @@ __all__ = [
     "default_database",
     "default_session",
     "default_sessions",
+    "same_performer_session",
+    "same_performer_sessions",
+    "load_same_performer",
     "load_default",
     "small_example",
     "ensure_default",
@@ -54,8 +61,10 @@ __all__ = [
 
 RATIO = 5  # motion frames per pad frame (60 Hz / 12 Hz)
 RATE_HZ = 60.0  # the behaviours' motion rate
-#: Fixed seeds of the default data: database takes, then the four test sessions.
-DEFAULT_SEEDS = {"database": 20030726, "sessions": (7101, 7102, 7103, 7104)}
+#: Fixed seeds of the default data: database takes, the four test sessions (the other performer), and
+#: the four sessions of the paper's own protocol (the database's performer).
+DEFAULT_SEEDS = {"database": 20030726, "sessions": (7101, 7102, 7103, 7104),
+                 "same_performer_sessions": (8101, 8102, 8103, 8104)}
 DEFAULT_DB_TAKES = 3
 DEFAULT_DB_SECONDS = 330.0  # 5.5 minutes (§7)
 DEFAULT_DB_ACTIONS = 49
@@ -197,13 +206,14 @@ def default_database(spec: PadSpec = PAPER_PAD, seed: int | None = None, n_actio
 
 def default_session(n: int, spec: PadSpec = PAPER_PAD, seconds: float = DEFAULT_SESSION_SECONDS,
                     subject: Subject = TEST_SUBJECT, pad_params: PadModelParams | None = None,
-                    seed: int | None = None) -> Database:
-    """Test session ``n`` (1-based): every class once, in random order, by the test subject."""
+                    seed: int | None = None, name: str | None = None) -> Database:
+    """Test session ``n`` (1-based, named ``session_n`` unless ``name``): every class once, in random
+    order, by the test subject."""
     seed = DEFAULT_SEEDS["sessions"][n - 1] if seed is None else seed
     rng = np.random.default_rng(seed)
     classes = procedural_classes()
     labels = [classes[i] for i in rng.permutation(len(classes))]
-    return build_session(f"session_{n}", subject, labels, seconds, int(seed), spec, pad_params)
+    return build_session(name or f"session_{n}", subject, labels, seconds, int(seed), spec, pad_params)
 
 
 def default_sessions(spec: PadSpec = PAPER_PAD, seconds: float = DEFAULT_SESSION_SECONDS,
@@ -212,18 +222,40 @@ def default_sessions(spec: PadSpec = PAPER_PAD, seconds: float = DEFAULT_SESSION
     return [default_session(n, spec, seconds, subject, pad_params) for n in range(1, len(DEFAULT_SEEDS["sessions"]) + 1)]
 
 
+def same_performer_session(n: int, spec: PadSpec = PAPER_PAD, seconds: float = DEFAULT_SESSION_SECONDS,
+                           pad_params: PadModelParams | None = None) -> Database:
+    """Session ``n`` (1-based, ``same_performer_n``) of the paper's protocol: every class once, in random
+    order, by the database's own performer (:data:`DATABASE_SUBJECT`), from a seed of its own
+    (``DEFAULT_SEEDS["same_performer_sessions"]``), so no motion is shared with the database."""
+    seed = DEFAULT_SEEDS["same_performer_sessions"][n - 1]
+    return default_session(n, spec, seconds, DATABASE_SUBJECT, pad_params, seed=seed, name=f"same_performer_{n}")
+
+
+def same_performer_sessions(spec: PadSpec = PAPER_PAD, seconds: float = DEFAULT_SESSION_SECONDS,
+                            pad_params: PadModelParams | None = None) -> list[Database]:
+    """The four sessions of the paper's protocol (:func:`same_performer_session`)."""
+    return [same_performer_session(n, spec, seconds, pad_params)
+            for n in range(1, len(DEFAULT_SEEDS["same_performer_sessions"]) + 1)]
+
+
 def ensure_default(out: str | Path | None = None, rebuild: bool = False, progress: bool = True) -> dict[str, Path]:
     """Build (or reuse) the default database and sessions under ``out`` (default ``data/default``).
 
-    Returns the paths of ``db`` and ``session_1`` ... ``session_4``. A cached
-    build is reused when its manifest matches the current seeds and format.
+    Returns the paths of ``db``, ``session_1`` ... ``session_4`` (the other
+    performer) and ``same_performer_1`` ... ``same_performer_4`` (the paper's
+    protocol). A cached build is reused when its manifest matches the current
+    seeds and format.
     """
     out = Path(out) if out is not None else data_dir() / "default"
     out.mkdir(parents=True, exist_ok=True)
-    names = ["db"] + [f"session_{n}" for n in range(1, len(DEFAULT_SEEDS["sessions"]) + 1)]
-    paths = {n: out / f"{n}.fsdb" for n in names}
+    builders = {"db": default_database}
+    for n in range(1, len(DEFAULT_SEEDS["sessions"]) + 1):
+        builders[f"session_{n}"] = partial(default_session, n)
+    for n in range(1, len(DEFAULT_SEEDS["same_performer_sessions"]) + 1):
+        builders[f"same_performer_{n}"] = partial(same_performer_session, n)
+    paths = {n: out / f"{n}.fsdb" for n in builders}
     manifest = out / "manifest.json"
-    want = {"seeds": {"database": DEFAULT_SEEDS["database"], "sessions": list(DEFAULT_SEEDS["sessions"])},
+    want = {"seeds": {k: (list(v) if isinstance(v, tuple) else v) for k, v in DEFAULT_SEEDS.items()},
             "builder": BUILDER_VERSION}
     if not rebuild and manifest.exists() and all(p.exists() for p in paths.values()):
         try:
@@ -235,12 +267,9 @@ def ensure_default(out: str | Path | None = None, rebuild: bool = False, progres
         from tqdm.auto import tqdm
     except ImportError:  # pragma: no cover
         tqdm = None
-    bar = tqdm(total=len(names), desc="building default data", disable=not progress) if tqdm else None
-    default_database().save(paths["db"])
-    if bar:
-        bar.update(1)
-    for n, name in enumerate(names[1:], start=1):
-        default_session(n).save(paths[name])
+    bar = tqdm(total=len(builders), desc="building default data", disable=not progress) if tqdm else None
+    for name, build in builders.items():
+        build().save(paths[name])
         if bar:
             bar.update(1)
     if bar:
@@ -254,11 +283,17 @@ BUILDER_VERSION = 4
 
 
 def load_default(out: str | Path | None = None) -> tuple[Database, list[Database]]:
-    """The default database and the four test sessions (built on first use)."""
+    """The default database and the four test sessions of the other performer (built on first use)."""
     paths = ensure_default(out, progress=False)
     db = load_database(paths["db"])
     sessions = [load_database(paths[k]) for k in sorted(paths) if k.startswith("session_")]
     return db, sessions
+
+
+def load_same_performer(out: str | Path | None = None) -> list[Database]:
+    """The four sessions of the paper's protocol, by the database's performer (built on first use)."""
+    paths = ensure_default(out, progress=False)
+    return [load_database(paths[k]) for k in sorted(paths) if k.startswith("same_performer_")]
 
 
 def small_example(seed: int = 1, n_session_actions: int = 8, subject: Subject = TEST_SUBJECT,
