@@ -1,6 +1,6 @@
 """Speed of the pad simulator: pad frames per second on the paper's pad.
 
-The default database and sessions need ~40 minutes of 60 Hz motion through
+The default data (the database and eight sessions) needs ~28 minutes of 60 Hz motion through
 :func:`footsee.synth.pad_model.simulate_pad` (12 Hz, 64 x 80 sensels). This
 prints pad frames/s for a procedural motion on the common skeleton (quiet
 sway with knee bends and alternating foot lifts, so both feet load, unload

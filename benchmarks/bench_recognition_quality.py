@@ -13,8 +13,9 @@ are measured here against the paper's setting:
 
 Data (built from nothing, deterministic): the default database
 (:func:`footsee.synth.sessions.default_database`, the database subject), the
-four test sessions of the test subject (cross subject) and two sessions of the
-database subject (same subject); features once, then for each feature
+four test sessions of the test subject (cross subject) and the first two of the
+database subject's sessions (same subject, the paper's protocol:
+:func:`footsee.synth.sessions.same_performer_session`); features once, then for each feature
 normalization (``none``, ``quiet``) and setting a model and
 :func:`footsee.pipeline.evaluate_sessions`. Printed per row: the recognition
 rate (the paper's count), false alarms, the error kinds (``ub`` upper-body
@@ -69,12 +70,11 @@ def settings() -> dict[str, RecognitionParams]:
 
 
 def build_data(n_same: int = 2):
-    from footsee.synth.sessions import default_database, default_session
-    from footsee.synth.subject import DATABASE_SUBJECT
+    from footsee.synth.sessions import default_database, default_session, same_performer_session
 
     db = default_database()
     cross = [default_session(n) for n in range(1, 5)]
-    same = [default_session(n, subject=DATABASE_SUBJECT) for n in range(1, n_same + 1)]
+    same = [same_performer_session(n) for n in range(1, n_same + 1)]
     feats = {"db": [take_features(t) for t in db.takes],
              "cross": [[take_features(t) for t in s.takes] for s in cross],
              "same": [[take_features(t) for t in s.takes] for s in same]}

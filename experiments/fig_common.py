@@ -88,7 +88,8 @@ def recognition_data(quick: bool = False):
     """``(database, sessions, description)`` the recognition figures and sweeps run on.
 
     ``quick``: the small example (one database, one session); else the
-    default data of §7 (:func:`footsee.synth.sessions.load_default`).
+    default data of §7 (:func:`footsee.synth.sessions.load_default`: the database and the four test
+    sessions of the other performer, the default benchmark).
     """
     if quick:
         from footsee.synth.sessions import small_example

@@ -27,7 +27,7 @@ name                     writes
 =======================  =====================================================================
 
 ``--quick`` runs the recognition figures on the small example instead of the
-default data (which is built under ``data/default`` on first use, ~1 min).
+default data (which is built under ``data/default`` on first use, ~25 s).
 Everything is deterministic (fixed seeds). Prints each file with its size and
 the time each step took.
 """
@@ -78,6 +78,21 @@ def make_fig4(out: Path) -> list[Path]:
             save_table(angle_spread(occ).round(2), out / "fig4_step_angles.csv")]
 
 
+def _paper_system():
+    """The paper's system exactly as first built (README): its 10-vector, the box segmentation and facing
+    order of the feet, no deferral, no alignment tolerance, no tempo variants, a quiet-variance floor
+    that does not bind."""
+    from footsee.features import FeatureParams
+    from footsee.recognition import RecognitionParams
+
+    return (RecognitionParams(max_defer=0, onset_shifts=(0, 0), quiet_variance_floor=1e-4, tempo_variants=()),
+            FeatureParams(load_features=False, offset_features=False, segmentation="box", left_right="facing"))
+
+
+#: Seeds of two more sets of the four same-performer sessions, beside the embedded ones (8101-8104).
+SAME_PERFORMER_OTHER_SEEDS = ((8201, 8202, 8203, 8204), (8301, 8302, 8303, 8304))
+
+
 def make_recognition(out: Path, quick: bool = False) -> list[Path]:
     from experiments.fig_recognition import (comparison_table, database_features, fig6, rate_table,
                                              run_recognition, session_features, summary, timeline_figure)
@@ -95,7 +110,7 @@ def make_recognition(out: Path, quick: bool = False) -> list[Path]:
             "params": rr.model.params.to_dict(), "activity_threshold": float(rr.model.recognition.quiet.threshold)}
     paths = [save_table(rate_table(ev), out / "recognition_rates.csv")]
     if not quick:  # the paper's protocol: the same database, four sessions by its own performer
-        from footsee.synth.sessions import load_same_performer
+        from footsee.synth.sessions import load_same_performer, same_performer_sessions
 
         same = load_same_performer()
         same_rr = run_recognition(db, same, model=rr.model)
@@ -106,7 +121,21 @@ def make_recognition(out: Path, quick: bool = False) -> list[Path]:
                           "same performer": comparison_table(db, same, db_features=dbf)}, names=["sessions"])
         info["same_performer"] = {"sessions": [s.name for s in same], "summary": summary(sev, rr.model.params),
                                   "by_session": sev.to_dict()["by_session"], "by_kind": sev.to_dict()["by_kind"]}
+        # the paper's system exactly as first built, on the same sessions
+        paper_r, paper_f = _paper_system()
+        pev = run_recognition(db, same, paper_r, fparams=paper_f).evaluation
+        info["same_performer"]["paper_system_as_first_built"] = summary(pev, paper_r)
+        # the same protocol on other seeds for the four sessions: how much the figure depends on them
+        info["same_performer"]["other_seed_sets"] = {}
+        for seeds in SAME_PERFORMER_OTHER_SEEDS:
+            oev = run_recognition(db, same_performer_sessions(seeds=seeds), model=rr.model).evaluation
+            info["same_performer"]["other_seed_sets"][f"{seeds[0]}-{seeds[-1]}"] = summary(oev, rr.model.params)
+        print(f"  same performer, the paper's system as first built: {100 * pev.rate:.1f} % "
+              f"({pev.false_alarms} false alarms); other seed sets: "
+              + ", ".join(f"{k} {100 * v['rate']:.1f} %" for k, v in info["same_performer"]["other_seed_sets"].items()))
         paths.append(save_table(rate_table(sev), out / "recognition_rates_same_performer.csv"))
+    else:
+        comp = pd.concat({what: comp}, names=["sessions"])
     paths += [save_table(comp.drop(columns=["seconds"]), out / "recognition_matchers.csv"),
               save_json(info, out / "recognition_summary.json")]
     run = rr.runs[0]

@@ -1,7 +1,7 @@
 """Parameter sweeps: recognition rate against latency, and a denser, faster pad (§5, §7, §8).
 
 Two families, both on the default data (:func:`footsee.synth.sessions.load_default`:
-the 5.5-minute database and the four test sessions of §7):
+the 5.5-minute database and the four test sessions of the other performer, the default benchmark):
 
 * **window and threshold** (:func:`window_sweep`) -- the look-ahead ``k``
   sets the system's latency, ``(k + 2) / 12`` s (§5: 1 current + k

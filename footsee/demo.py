@@ -49,7 +49,7 @@ def run_demo(out: str | Path = "out/demo", data: str | Path | None = None, sessi
     timings: dict[str, float] = {}
 
     t = time.perf_counter()
-    _log("1/5 default database and test sessions (built once, then cached under data/default)")
+    _log("1/5 default database and sessions (built once, then cached under data/default)")
     paths = ensure_default(data)
     db = load_database(paths["db"])
     names = [k for k in sorted(paths) if k.startswith("session_")]
@@ -58,7 +58,7 @@ def run_demo(out: str | Path = "out/demo", data: str | Path | None = None, sessi
     sess = [load_database(paths[k]) for k in names]
     timings["data"] = time.perf_counter() - t
     _log(f"    database: {len(db)} takes, {db.duration / 60:.1f} min, {sum(db.counts().values())} actions; "
-         f"sessions: {len(sess)}, {sum(s.duration for s in sess) / 60:.1f} min, "
+         f"sessions of another performer: {len(sess)}, {sum(s.duration for s in sess) / 60:.1f} min, "
          f"{sum(len(s.takes[0].actions) for s in sess)} actions")
 
     t = time.perf_counter()
@@ -88,10 +88,13 @@ def run_demo(out: str | Path = "out/demo", data: str | Path | None = None, sessi
         _log(ev.by_session().to_string())
     _log(f"\noverall: {ev.rate:.3f} ({ev.n_correct}/{ev.n}); false alarms in quiet standing: {ev.false_alarms}")
     _log("error kinds: " + ", ".join(f"{k}: {v}" for k, v in ev.errors().items()))
+    t = time.perf_counter()
     same_names = [k for k in sorted(paths) if k.startswith("same_performer_")]
     if sessions is not None:
         same_names = same_names[:sessions]
-    same_ev = evaluate_sessions(model, [load_database(paths[k]) for k in same_names])
+    same_sess = [load_database(paths[k]) for k in same_names]
+    same_ev = evaluate_sessions(model, same_sess)
+    timings["same_performer"] = time.perf_counter() - t
     _log(f"the paper's protocol (§7: {len(same_names)} sessions by the database's own performer, recognizer): "
          f"{same_ev.rate:.3f} ({same_ev.n_correct}/{same_ev.n}); false alarms: {same_ev.false_alarms}")
 
@@ -123,6 +126,8 @@ def run_demo(out: str | Path = "out/demo", data: str | Path | None = None, sessi
         "recognition_same_performer": same_ev.to_dict(),
         "database": {"takes": len(db), "minutes": db.duration / 60, "actions": db.counts()},
         "sessions": {s.name: {"minutes": s.duration / 60, "actions": len(s.takes[0].actions)} for s in sess},
+        "same_performer_sessions": {s.name: {"minutes": s.duration / 60, "actions": len(s.takes[0].actions)}
+                                    for s in same_sess},
         "latency": lat,
         "controller_gaps": {name: len(run.gaps) for name, run, _ in runs},
         "timings_s": timings,

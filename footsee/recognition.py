@@ -260,7 +260,8 @@ class RecognitionParams:
         of :mod:`footsee.features` the default benchmark goes 0.22 -> 0.47,
         false alarms 7 -> 3, and with the quiet-variance floor 0.01 as well
         0.23 -> 0.61, false alarms 8 -> 3): the
-        procedural default data, same subject (n = 50) 0.44 -> 0.66 (raw
+        procedural default data, same subject (n = 50, two sessions of the
+        database's performer then drawn from seeds 7101-7102) 0.44 -> 0.66 (raw
         features) and 0.42 -> 0.64 (quiet normalization), false alarms
         17 -> 14 and 22 -> 20; cross subject (n = 100) 0.26 -> 0.22 (raw; the
         quiet model fits the other body badly, so most first decisions are

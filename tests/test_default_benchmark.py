@@ -27,10 +27,13 @@ def default_data():
 
 
 @pytest.fixture(scope="module")
-def result(default_data):
-    db, sessions = default_data
-    model = model_from_database(db)
-    return evaluate_sessions(model, sessions)
+def model(default_data):
+    return model_from_database(default_data[0])
+
+
+@pytest.fixture(scope="module")
+def result(default_data, model):
+    return evaluate_sessions(model, default_data[1])
 
 
 @pytest.fixture(scope="module")
@@ -39,8 +42,8 @@ def same_performer(default_data):
 
 
 @pytest.fixture(scope="module")
-def same_result(default_data, same_performer):
-    return evaluate_sessions(model_from_database(default_data[0]), same_performer)
+def same_result(model, same_performer):
+    return evaluate_sessions(model, same_performer)
 
 
 def test_default_data_follows_the_protocol(default_data):
@@ -82,16 +85,25 @@ def test_same_performer_sessions_follow_the_papers_protocol(default_data, same_p
     assert all(s.takes[0].performer == DATABASE_SUBJECT.name for s in same_performer)
     for s in same_performer:
         assert s.counts() == {c: 1 for c in procedural_classes()}
-    # fresh motion: seeds of their own, and no session frame equals a database frame
+    # fresh motion: seeds of their own (motion and pad noise), and every action drawn with generation
+    # parameters (speed, amplitude, hold, ...) that no database action of its class has
     seeds = {t.get("seed") for t in db} | {s.takes[0].get("seed") for s in default_data[1]}
+    seeds |= {t.get("pad_seed") for t in db} | {s.takes[0].get("pad_seed") for s in default_data[1]}
     assert not seeds & {s.takes[0].get("seed") for s in same_performer}
+    assert not seeds & {s.takes[0].get("pad_seed") for s in same_performer}
     assert set(DEFAULT_SEEDS["same_performer_sessions"]).isdisjoint(DEFAULT_SEEDS["sessions"])
-    db_roots = {r.tobytes() for t in db for r in np.asarray(t.motion.root_positions, dtype=float)}
+    db_meta = {}
+    for t in db:
+        for seg in t.actions:
+            db_meta.setdefault(seg.label, []).append(dict(seg.meta))
+    n = 0
     for s in same_performer:
-        root = np.asarray(s.takes[0].motion.root_positions, dtype=float)
-        moving = root[np.linalg.norm(root - root[0], axis=1) > 0.01]
-        assert len(moving) > 1000
-        assert not any(r.tobytes() in db_roots for r in moving)
+        for seg in s.takes[0].actions:
+            meta = dict(seg.meta)
+            assert {"speed", "amplitude"} <= set(meta)
+            assert all(meta != m for m in db_meta[seg.label]), seg.label
+            n += 1
+    assert n == 100
 
 
 def test_same_performer_reaches_the_papers_figure(same_result):

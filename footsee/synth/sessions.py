@@ -223,19 +223,22 @@ def default_sessions(spec: PadSpec = PAPER_PAD, seconds: float = DEFAULT_SESSION
 
 
 def same_performer_session(n: int, spec: PadSpec = PAPER_PAD, seconds: float = DEFAULT_SESSION_SECONDS,
-                           pad_params: PadModelParams | None = None) -> Database:
+                           pad_params: PadModelParams | None = None, seed: int | None = None) -> Database:
     """Session ``n`` (1-based, ``same_performer_n``) of the paper's protocol: every class once, in random
     order, by the database's own performer (:data:`DATABASE_SUBJECT`), from a seed of its own
-    (``DEFAULT_SEEDS["same_performer_sessions"]``), so no motion is shared with the database."""
-    seed = DEFAULT_SEEDS["same_performer_sessions"][n - 1]
+    (``DEFAULT_SEEDS["same_performer_sessions"]`` unless ``seed``), so no motion is shared with the
+    database."""
+    seed = DEFAULT_SEEDS["same_performer_sessions"][n - 1] if seed is None else seed
     return default_session(n, spec, seconds, DATABASE_SUBJECT, pad_params, seed=seed, name=f"same_performer_{n}")
 
 
 def same_performer_sessions(spec: PadSpec = PAPER_PAD, seconds: float = DEFAULT_SESSION_SECONDS,
-                            pad_params: PadModelParams | None = None) -> list[Database]:
-    """The four sessions of the paper's protocol (:func:`same_performer_session`)."""
-    return [same_performer_session(n, spec, seconds, pad_params)
-            for n in range(1, len(DEFAULT_SEEDS["same_performer_sessions"]) + 1)]
+                            pad_params: PadModelParams | None = None,
+                            seeds: Sequence[int] | None = None) -> list[Database]:
+    """The four sessions of the paper's protocol (:func:`same_performer_session`), from ``seeds``
+    (default ``DEFAULT_SEEDS["same_performer_sessions"]``)."""
+    seeds = tuple(DEFAULT_SEEDS["same_performer_sessions"] if seeds is None else seeds)
+    return [same_performer_session(n, spec, seconds, pad_params, seed=int(s)) for n, s in enumerate(seeds, start=1)]
 
 
 def ensure_default(out: str | Path | None = None, rebuild: bool = False, progress: bool = True) -> dict[str, Path]:
