@@ -26,7 +26,7 @@ help:
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e ".[test,data]"
+	$(PY) -m pip install --quiet -e ".[test,data,experiments]"
 	$(PY) -m ipykernel install --sys-prefix --name python3 --display-name "Python 3 (footsee)" >/dev/null
 	@touch $(STAMP)
 

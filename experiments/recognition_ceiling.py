@@ -1,15 +1,20 @@
-"""Offline nearest-neighbour ceilings of recognition, beside the online recognizer (footsee.ceiling).
+"""Offline ceilings of recognition, beside the online recognizer (footsee.ceiling).
 
 For each protocol -- the default benchmark (default database vs the four
 sessions of the other subject), the paper's protocol on the default data (the
-same database vs four sessions by its own performer) and, when the shared data is present, HDM05
-same subject (leave one recording out within each performer) and cross
-subject (each performer held out) -- every test action is classified with
-its labelled segment known, by its nearest database action under the onset
-window with look-ahead ``k`` = 10 (the paper's), 16 and 22 frames, and under
-whole-segment DTW (nearest action, and each label scored by its 3 nearest);
-the online recognizer's rate (paper's matcher, the protocol's default
-parameters: :func:`footsee.protocols.default_params`) stands beside them. Features as the protocol's default transform:
+same database vs four sessions by its own performer) and, when the shared
+data is present, HDM05 same subject (leave one recording out within each
+performer) and cross subject (each performer held out) -- every test action
+is classified with its labelled segment known: by its nearest database
+action under the onset window with look-ahead ``k`` = 10 (the paper's), 16
+and 22 frames, and under whole-segment DTW (nearest action, and each label
+scored by its 3 nearest); and by two classifiers trained on the database
+actions' whole-segment summaries (random forest, logistic regression:
+:func:`footsee.ceiling.classifier_labels`; left out with a note without
+scikit-learn; same subject they leave each recording out like the rest). The
+online recognizer's rate (paper's matcher, the protocol's default
+parameters: :func:`footsee.protocols.default_params`) stands beside them.
+Features as the protocol's default transform:
 quiet-stance normalization on the default data (the pipeline's default), the
 raw feature vector on HDM05 (the CLI's default there). Same subject, the
 database variance and quiet model (which place the onsets) are fitted on all
@@ -32,13 +37,20 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from footsee.ceiling import action_samples, ceiling_rates, nearest_labels, segment_dtw_distances, window_distances
+from footsee.ceiling import (CLASSIFIERS, action_samples, ceiling_rates, classifier_labels, nearest_labels,
+                             segment_dtw_distances, window_distances)
 from footsee.labels import kind_of, register_class
 from footsee.paths import PROJECT_ROOT, shared_path
 from footsee.pipeline import evaluate_sessions, labelled_features, model_from_database
 from footsee.recognition import LabelledFeatures, database_variance, quiet_model
 
 LOOK_AHEADS = (10, 16, 22)
+try:  # the classifier ceilings need the optional ``experiments`` extra
+    import sklearn  # noqa: F401
+
+    HAVE_SKLEARN = True
+except ImportError:  # pragma: no cover - depends on the installation
+    HAVE_SKLEARN = False
 
 
 def _rows(protocol, true, preds_by_method, online=None):
@@ -54,7 +66,9 @@ def _rows(protocol, true, preds_by_method, online=None):
     return rows
 
 
-def _predict(test, train, var, allowed=None):
+def _predict(test, train, var, allowed=None, groups=None):
+    """Every method's predictions for ``test``. ``allowed`` masks (test, train) pairs for the distance
+    methods; ``groups`` (one per sample, train is test) makes the classifiers leave each group out."""
     out = {}
     labels = [s.label for s in train]
     for k in LOOK_AHEADS:
@@ -62,6 +76,20 @@ def _predict(test, train, var, allowed=None):
     out["segment dtw"] = segment_dtw_distances(test, train, var)
     preds = {m: nearest_labels(D, labels, allowed) for m, D in out.items()}
     preds["segment dtw, 3 per label"] = nearest_labels(out["segment dtw"], labels, allowed, neighbours=3)
+    if not HAVE_SKLEARN:
+        return preds
+    for clf in CLASSIFIERS:
+        if groups is None:
+            preds[f"segment summary, {clf}"] = classifier_labels(train, test, clf)
+            continue
+        pred = [None] * len(test)
+        g = np.asarray(groups)
+        for gg in sorted(set(g.tolist())):
+            held = np.flatnonzero(g == gg)
+            rest = [train[i] for i in np.flatnonzero(g != gg)]
+            for i, lab in zip(held, classifier_labels(rest, [test[i] for i in held], clf)):
+                pred[i] = lab
+        preds[f"segment summary, {clf}"] = pred
     return preds
 
 
@@ -110,7 +138,7 @@ def hdm05(workers: int) -> list[dict]:
         group_of = {lf[i].take_id: group[i] for i in idx}
         g = np.array([group_of[s.take_id] for s in samples])
         allowed = g[:, None] != g[None, :]  # never the held-out recording (a take and its mirror)
-        for m, pr in _predict(samples, samples, var, allowed).items():
+        for m, pr in _predict(samples, samples, var, allowed, groups=g).items():
             preds.setdefault(m, []).extend(pr)
         true.extend(s.label for s in samples)
     rows += _rows("HDM05 same subject", true, preds, run_protocol("same-subject", ps, transform="none").evaluation)
@@ -136,6 +164,9 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
+    if not HAVE_SKLEARN:
+        print("recognition_ceiling: scikit-learn is not installed (pip install 'footsee[experiments]'); "
+              "the classifier rows are left out", file=sys.stderr)
     rows = default_benchmark()
     if not args.no_hdm05:
         rows += hdm05(args.workers)

@@ -1,4 +1,4 @@
-"""How much the pad features can tell: offline nearest-neighbour ceilings of recognition (beyond the paper).
+"""How much the pad features can tell: offline ceilings of recognition, nearest neighbours and classifiers (beyond the paper).
 
 The online recognizer (:mod:`footsee.recognition`) must decide from ``k``
 frames of look-ahead while the action unfolds; it also has to find the onset
@@ -19,6 +19,16 @@ segment is known, and it takes the label of its nearest database action under
   mean of its 3 nearest database actions (as
   ``RecognitionParams.label_neighbours = 3`` scores labels online).
 
+* ``segment summary, forest`` / ``segment summary, logistic``: beyond
+  nearest neighbours, a classifier trained on the database actions
+  (scikit-learn, the optional ``experiments`` extra): each whole segment
+  described by :func:`segment_summary` (every feature at 8 evenly spaced
+  instants of the segment, its maximum, minimum and standard deviation, and
+  the segment's length), then a random forest (300 trees) or an
+  L2-regularized multinomial logistic regression on the standardized
+  summaries (:func:`classifier_labels`) -- how far a discriminative model of
+  whole actions gets with the same features.
+
 The rate under ``segment dtw`` is what a nearest-neighbour match of whole
 database actions by these features reaches; the gap between ``window 10``
 and the online rate is the recognizer's own loss (or gain: the online
@@ -28,6 +38,7 @@ recognizer defers its decision past ``k``). Measured in
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -38,7 +49,7 @@ from .recognition import (LabelledFeatures, QuietModel, activity_score, feature_
                           label_scores, onset_frame)
 
 __all__ = ["ActionSample", "action_samples", "window_distances", "segment_dtw_distances", "nearest_labels",
-           "ceiling_rates"]
+           "segment_summary", "CLASSIFIERS", "classifier_labels", "ceiling_rates"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -142,6 +153,68 @@ def nearest_labels(distances: np.ndarray, train_labels: Sequence[str],
         scores = label_scores(train_labels, row, int(neighbours))
         out.append(min(sorted(scores), key=scores.get) if scores else None)
     return out
+
+
+def segment_summary(sample: ActionSample, n_points: int = 8) -> np.ndarray:
+    """A fixed-length description of a sample's whole labelled segment (``T`` frames, ``D`` features).
+
+    Each feature sampled at ``n_points`` evenly spaced instants from the
+    segment's first to its last frame (linear interpolation: the action on a
+    normalized clock), then each feature's maximum, minimum and standard
+    deviation over the segment, then ``T``: ``D * (n_points + 3) + 1`` values.
+    A one-frame segment reads as constant.
+    """
+    n_points = int(n_points)
+    if n_points < 2:
+        raise ValidationError(f"segment_summary: n_points must be >= 2, got {n_points}")
+    X = np.asarray(sample.segment, dtype=float)
+    if X.ndim != 2 or len(X) == 0:
+        raise ValidationError(f"segment_summary: {sample.label} in {sample.take_id} has an empty segment")
+    t = np.linspace(0.0, len(X) - 1.0, n_points)
+    resampled = np.stack([np.interp(t, np.arange(len(X)), X[:, d]) for d in range(X.shape[1])], axis=1)
+    return np.concatenate([resampled.ravel(), X.max(axis=0), X.min(axis=0), X.std(axis=0), [float(len(X))]])
+
+
+#: Classifiers of :func:`classifier_labels`.
+CLASSIFIERS = ("forest", "logistic")
+
+
+def classifier_labels(train: Sequence[ActionSample], test: Sequence[ActionSample], classifier: str = "forest",
+                      n_points: int = 8, seed: int = 0) -> list[str]:
+    """Each test sample's label as predicted by a classifier fitted on the train samples' summaries.
+
+    ``"forest"``: a random forest of 300 trees (``random_state=seed``) on the
+    raw :func:`segment_summary` values; ``"logistic"``: multinomial logistic
+    regression (L2, C = 1) on standardized summaries. Needs scikit-learn
+    (``pip install footsee[experiments]``).
+    """
+    if classifier not in CLASSIFIERS:
+        raise ValidationError(f"classifier must be one of {CLASSIFIERS}, got {classifier!r}")
+    if not train:
+        raise ValidationError("classifier_labels: no train samples")
+    labels = sorted({s.label for s in train})
+    if not test:
+        return []
+    if len(labels) == 1:
+        return [labels[0]] * len(test)
+    try:
+        from sklearn.ensemble import RandomForestClassifier
+        from sklearn.linear_model import LogisticRegression
+        from sklearn.pipeline import make_pipeline
+        from sklearn.preprocessing import StandardScaler
+    except ImportError as exc:  # pragma: no cover - depends on the installation
+        raise ImportError("classifier_labels needs scikit-learn: pip install 'footsee[experiments]'") from exc
+    Xtr = np.stack([segment_summary(s, n_points) for s in train])
+    Xte = np.stack([segment_summary(s, n_points) for s in test])
+    ytr = [s.label for s in train]
+    if classifier == "forest":
+        model = RandomForestClassifier(n_estimators=300, random_state=int(seed))
+    else:
+        model = make_pipeline(StandardScaler(), LogisticRegression(C=1.0, max_iter=5000))
+    with warnings.catch_warnings():  # few actions per class is the point here, not a mistake
+        warnings.filterwarnings("ignore", message="The number of unique classes", category=UserWarning)
+        model.fit(Xtr, ytr)
+    return [str(p) for p in model.predict(Xte)]
 
 
 def ceiling_rates(true: Sequence[str], predicted: Sequence[str | None],

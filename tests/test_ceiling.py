@@ -1,4 +1,4 @@
-"""Offline nearest-neighbour ceilings (footsee.ceiling) on streams whose answer is known."""
+"""Offline ceilings (footsee.ceiling): nearest neighbours and classifiers, on streams whose answer is known."""
 
 import numpy as np
 import pytest
@@ -87,3 +87,57 @@ def test_nearest_labels_respects_the_mask_and_rates_count_exact_classes():
         ceiling_rates(["a/-/-", "b/-/-"], ["a/-/-"])
     with pytest.raises(ValidationError, match="shifts"):
         window_distances([], [], np.ones(2), shifts=(1, 2))
+
+
+def test_segment_summary_is_resampled_on_the_actions_clock():
+    from footsee.ceiling import ActionSample, segment_summary
+
+    # a 5-frame ramp of two features: dim 0 = frame, dim 1 = 10 - 2 * frame, inside a longer take
+    X = np.zeros((12, 2))
+    X[3:8, 0] = np.arange(5)
+    X[3:8, 1] = 10 - 2 * np.arange(5)
+    s = ActionSample("a/-/-", "t", 3, 3, 8, X)
+    v = segment_summary(s, n_points=3)
+    assert v.shape == (2 * (3 + 3) + 1,)
+    np.testing.assert_allclose(v[:6], [0, 10, 2, 6, 4, 2])  # frames 0, 2, 4 of the segment, time-major
+    np.testing.assert_allclose(v[6:8], [4, 10])  # maxima
+    np.testing.assert_allclose(v[8:10], [0, 2])  # minima
+    np.testing.assert_allclose(v[10:12], [np.std(np.arange(5.0)), 2 * np.std(np.arange(5.0))])
+    assert v[-1] == 5
+    # the same action at another speed: the resampled part is the same, only its length differs
+    slow = np.zeros((20, 2))
+    slow[2:11, 0] = np.arange(9) / 2
+    slow[2:11, 1] = 10 - np.arange(9)
+    w = segment_summary(ActionSample("a/-/-", "t", 2, 2, 11, slow), n_points=3)
+    np.testing.assert_allclose(w[:10], v[:10])
+    assert w[-1] == 9
+    with pytest.raises(ValidationError, match="n_points"):
+        segment_summary(s, n_points=1)
+    with pytest.raises(ValidationError, match="empty segment"):
+        segment_summary(ActionSample("a/-/-", "t", 3, 3, 3, X))
+
+
+@pytest.mark.parametrize("classifier", ["forest", "logistic"])
+def test_classifiers_learn_what_comes_late(data, classifier):
+    pytest.importorskip("sklearn", reason="the classifier ceilings need scikit-learn (the experiments extra)")
+    from footsee.ceiling import classifier_labels
+
+    train, test, _ = data
+    pred = classifier_labels(train, test, classifier)
+    assert pred == [s.label for s in test]  # dim 1 parts the classes from frame 15 on
+    # swapping the train labels swaps every prediction: the classifier reads the features, not the order
+    swapped = [type(s)(B if s.label == A else A, s.take_id, s.onset, s.start, s.end, s.features) for s in train]
+    assert classifier_labels(swapped, test, classifier) == [B if s.label == A else A for s in test]
+
+
+def test_classifier_labels_checks_its_arguments(data):
+    from footsee.ceiling import classifier_labels
+
+    train, test, _ = data
+    with pytest.raises(ValidationError, match="classifier must be one of"):
+        classifier_labels(train, test, "svm")
+    with pytest.raises(ValidationError, match="no train samples"):
+        classifier_labels([], test)
+    assert classifier_labels(train, []) == []
+    one = [s for s in train if s.label == A]
+    assert classifier_labels(one, test) == [A] * len(test)  # a single class needs no fit
