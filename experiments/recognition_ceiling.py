@@ -24,7 +24,7 @@ against :func:`footsee.protocols.run_protocol`, which refits without it.
 Writes ``figures/recognition_ceiling.csv`` (protocol, method, rate, n, the
 footwork rate) and prints it.
 
-Run: ``python -m experiments.recognition_ceiling [--no-hdm05] [--workers 2]``
+Run: ``python -m experiments.recognition_ceiling [--no-hdm05] [--no-classifiers] [--workers 2]``
 """
 
 from __future__ import annotations
@@ -66,9 +66,12 @@ def _rows(protocol, true, preds_by_method, online=None):
     return rows
 
 
-def _predict(test, train, var, allowed=None, groups=None):
+def _predict(test, train, var, allowed=None, groups=None, classify=None):
     """Every method's predictions for ``test``. ``allowed`` masks (test, train) pairs for the distance
-    methods; ``groups`` (one per sample, train is test) makes the classifiers leave each group out."""
+    methods; ``groups`` (one per sample; ``train`` must be ``test``) makes the classifiers leave each
+    group out (``None`` for a group with nothing left to train on); ``classify``
+    (:func:`footsee.ceiling.classifier_labels`, or ``None``: no classifier rows) is
+    ``(train, test, name) -> labels``."""
     out = {}
     labels = [s.label for s in train]
     for k in LOOK_AHEADS:
@@ -76,24 +79,28 @@ def _predict(test, train, var, allowed=None, groups=None):
     out["segment dtw"] = segment_dtw_distances(test, train, var)
     preds = {m: nearest_labels(D, labels, allowed) for m, D in out.items()}
     preds["segment dtw, 3 per label"] = nearest_labels(out["segment dtw"], labels, allowed, neighbours=3)
-    if not HAVE_SKLEARN:
+    if classify is None:
         return preds
+    if groups is not None and (train is not test or len(groups) != len(test)):
+        raise ValueError("_predict: groups need train to be test and one group per sample")
     for clf in CLASSIFIERS:
         if groups is None:
-            preds[f"segment summary, {clf}"] = classifier_labels(train, test, clf)
+            preds[f"segment summary, {clf}"] = classify(train, test, clf)
             continue
         pred = [None] * len(test)
         g = np.asarray(groups)
         for gg in sorted(set(g.tolist())):
             held = np.flatnonzero(g == gg)
             rest = [train[i] for i in np.flatnonzero(g != gg)]
-            for i, lab in zip(held, classifier_labels(rest, [test[i] for i in held], clf)):
+            if not rest:
+                continue
+            for i, lab in zip(held, classify(rest, [test[i] for i in held], clf)):
                 pred[i] = lab
         preds[f"segment summary, {clf}"] = pred
     return preds
 
 
-def default_benchmark() -> list[dict]:
+def default_benchmark(classify=None) -> list[dict]:
     """The default database against the four sessions of the other performer (the default benchmark) and
     against the four of the paper's protocol (its own performer)."""
     from footsee.synth.sessions import load_default, load_same_performer
@@ -108,12 +115,12 @@ def default_benchmark() -> list[dict]:
         test_lf = [labelled_features(s.takes[0], model.features, normalization=model.normalization)
                    for s in sessions]
         test = action_samples(test_lf, quiet)
-        preds = _predict(test, train, model.recognition.variance)
+        preds = _predict(test, train, model.recognition.variance, classify=classify)
         rows += _rows(protocol, [s.label for s in test], preds, evaluate_sessions(model, sessions))
     return rows
 
 
-def hdm05(workers: int) -> list[dict]:
+def hdm05(workers: int, classify=None) -> list[dict]:
     from footsee.protocols import prepare, run_protocol
     from footsee.synth.real_sessions import load_real_takes
 
@@ -138,7 +145,7 @@ def hdm05(workers: int) -> list[dict]:
         group_of = {lf[i].take_id: group[i] for i in idx}
         g = np.array([group_of[s.take_id] for s in samples])
         allowed = g[:, None] != g[None, :]  # never the held-out recording (a take and its mirror)
-        for m, pr in _predict(samples, samples, var, allowed, groups=g).items():
+        for m, pr in _predict(samples, samples, var, allowed, groups=g, classify=classify).items():
             preds.setdefault(m, []).extend(pr)
         true.extend(s.label for s in samples)
     rows += _rows("HDM05 same subject", true, preds, run_protocol("same-subject", ps, transform="none").evaluation)
@@ -149,7 +156,7 @@ def hdm05(workers: int) -> list[dict]:
         var = database_variance(tr)
         quiet = quiet_model(tr, var)
         test = action_samples(te, quiet)
-        for m, pr in _predict(test, action_samples(tr, quiet), var).items():
+        for m, pr in _predict(test, action_samples(tr, quiet), var, classify=classify).items():
             preds.setdefault(m, []).extend(pr)
         true.extend(s.label for s in test)
     # like for like with the ceilings: the raw features (the protocol's default transform is "quiet")
@@ -162,14 +169,18 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=PROJECT_ROOT / "figures")
     ap.add_argument("--no-hdm05", action="store_true", help="only the default benchmark")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--no-classifiers", action="store_true",
+                    help="leave out the classifier rows (they need scikit-learn)")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
-    if not HAVE_SKLEARN:
-        print("recognition_ceiling: scikit-learn is not installed (pip install 'footsee[experiments]'); "
-              "the classifier rows are left out", file=sys.stderr)
-    rows = default_benchmark()
+    classify = None if args.no_classifiers else classifier_labels
+    if classify is not None and not HAVE_SKLEARN:
+        print("recognition_ceiling: the classifier rows need scikit-learn (pip install 'footsee[experiments]'); "
+              "install it, or pass --no-classifiers to write the table without them", file=sys.stderr)
+        return 2
+    rows = default_benchmark(classify)
     if not args.no_hdm05:
-        rows += hdm05(args.workers)
+        rows += hdm05(args.workers, classify)
     tab = pd.DataFrame(rows)
     args.out.mkdir(parents=True, exist_ok=True)
     tab.to_csv(args.out / "recognition_ceiling.csv", index=False, float_format="%.3f")

@@ -4,7 +4,8 @@ The online recognizer (:mod:`footsee.recognition`) must decide from ``k``
 frames of look-ahead while the action unfolds; it also has to find the onset
 itself. To tell a weak recognizer from weak features, this module classifies
 each labelled test action *offline with perfect segmentation*: its labelled
-segment is known, and it takes the label of its nearest database action under
+segment is known. Nearest neighbours: it takes the label of its nearest
+database action under
 
 * ``window k``: the window ``[onset - l, onset + k]`` at the activity onset
   (the first frame of the segment whose activity exceeds the quiet
@@ -19,15 +20,17 @@ segment is known, and it takes the label of its nearest database action under
   mean of its 3 nearest database actions (as
   ``RecognitionParams.label_neighbours = 3`` scores labels online).
 
-* ``segment summary, forest`` / ``segment summary, logistic``: beyond
-  nearest neighbours, a classifier trained on the database actions
-  (scikit-learn, the optional ``experiments`` extra): each whole segment
-  described by :func:`segment_summary` (every feature at 8 evenly spaced
-  instants of the segment, its maximum, minimum and standard deviation, and
-  the segment's length), then a random forest (300 trees) or an
-  L2-regularized multinomial logistic regression on the standardized
-  summaries (:func:`classifier_labels`) -- how far a discriminative model of
-  whole actions gets with the same features.
+Classifiers (scikit-learn, the optional ``experiments`` extra): each whole
+segment is described by :func:`segment_summary` (every feature at 8 evenly
+spaced instants of the segment, its maximum, minimum and standard deviation,
+and the segment's length), and a model trained on the database actions'
+summaries predicts the label (:func:`classifier_labels`) -- how far a
+discriminative model of whole actions gets with the same features:
+
+* ``segment summary, forest``: a random forest of 300 trees on the raw
+  summaries;
+* ``segment summary, logistic``: L2-regularized multinomial logistic
+  regression on the standardized summaries.
 
 The rate under ``segment dtw`` is what a nearest-neighbour match of whole
 database actions by these features reaches; the gap between ``window 10``

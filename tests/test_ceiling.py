@@ -117,14 +117,31 @@ def test_segment_summary_is_resampled_on_the_actions_clock():
         segment_summary(ActionSample("a/-/-", "t", 3, 3, 3, X))
 
 
-@pytest.mark.parametrize("classifier", ["forest", "logistic"])
-def test_classifiers_learn_what_comes_late(data, classifier):
-    pytest.importorskip("sklearn", reason="the classifier ceilings need scikit-learn (the experiments extra)")
-    from footsee.ceiling import classifier_labels
+def _timed(label, rng, n=30):
+    """A segment whose dim 1 is 1 in its first (B) or its second half (A): the same values, the same
+    maximum, minimum and spread -- only *when* tells the classes apart."""
+    from footsee.ceiling import ActionSample
 
-    train, test, _ = data
-    pred = classifier_labels(train, test, classifier)
-    assert pred == [s.label for s in test]  # dim 1 parts the classes from frame 15 on
+    X = rng.normal(0, 0.05, (n + 10, 2))
+    X[5:5 + n, 0] += 1.0
+    half = slice(5 + n // 2, 5 + n) if label == A else slice(5, 5 + n // 2)
+    X[half, 1] += 1.0
+    return ActionSample(label, "t", 5, 5, 5 + n, X)
+
+
+@pytest.mark.parametrize("classifier", ["forest", "logistic"])
+def test_classifiers_learn_when_things_happen(classifier):
+    pytest.importorskip("sklearn", reason="the classifier ceilings need scikit-learn (the experiments extra)")
+    from footsee.ceiling import classifier_labels, segment_summary
+
+    rng = np.random.default_rng(5)
+    train = [_timed(lab, rng) for lab in [A, B] * 4]
+    test = [_timed(lab, rng, n=n) for lab, n in zip([B, A, A, B, A, B], (30, 24, 40, 36, 30, 20))]
+    # the order-free part of the summary (max, min, std) does not tell the classes apart ...
+    tail = np.stack([segment_summary(s)[-7:-1] for s in train])
+    assert np.abs(tail[0::2].mean(axis=0) - tail[1::2].mean(axis=0)).max() < 0.1
+    # ... the resampled clock does, at any speed
+    assert classifier_labels(train, test, classifier) == [s.label for s in test]
     # swapping the train labels swaps every prediction: the classifier reads the features, not the order
     swapped = [type(s)(B if s.label == A else A, s.take_id, s.onset, s.start, s.end, s.features) for s in train]
     assert classifier_labels(swapped, test, classifier) == [B if s.label == A else A for s in test]

@@ -250,3 +250,40 @@ def test_make_figures_writes_and_rejects(tmp_path, capsys):
     assert "wrote" in capsys.readouterr().out
     with pytest.raises(SystemExit):
         make_figures.main(["--only", "nope", "--out", str(tmp_path)])
+
+
+# --------------------------------------------------------------------------- ceilings
+
+
+def test_ceiling_classifiers_leave_each_recording_out():
+    """Same subject, the classifier ceilings are fitted once per held-out recording: a stub records
+    every fit, none may see the recording it predicts, and the predictions come back in sample order."""
+    from experiments import recognition_ceiling as rc
+    from footsee.ceiling import ActionSample
+
+    X = np.zeros((40, 2))
+    labels = ["a/-/-", "b/-/-", "a/-/-", "b/-/-", "a/-/-", "b/-/-"]
+    samples = [ActionSample(lab, f"take{n}", 2 + 6 * n, 2 + 6 * n, 6 + 6 * n, X) for n, lab in enumerate(labels)]
+    groups = np.array([0, 0, 1, 1, 2, 3])  # a take and its mirror share a group; group 3 is alone
+    fits = []
+
+    def stub(train, test, name):
+        fits.append((name, {s.take_id for s in train}, [s.take_id for s in test]))
+        return [f"{s.take_id}@{name}" for s in test]
+
+    allowed = groups[:, None] != groups[None, :]
+    preds = rc._predict(samples, samples, np.ones(2), allowed, groups=groups, classify=stub)
+    for name, train_ids, test_ids in fits:
+        held = {groups[int(t[4:])] for t in test_ids}
+        assert len(held) == 1 and not any(groups[int(t[4:])] in held for t in train_ids)
+    assert len(fits) == 2 * 4  # two classifiers x four groups
+    for clf in ("forest", "logistic"):
+        assert preds[f"segment summary, {clf}"] == [f"take{n}@{clf}" for n in range(6)]
+    # nothing to train on: no prediction rather than a failed fit
+    two = samples[:2]
+    alone = rc._predict(two, two, np.ones(2), groups=np.array([0, 0]), classify=stub)
+    assert alone["segment summary, forest"] == [None, None]
+    with pytest.raises(ValueError, match="groups need train to be test"):
+        rc._predict(samples, list(samples), np.ones(2), groups=groups, classify=stub)
+    # without a classifier the distance methods alone
+    assert not any(k.startswith("segment summary") for k in rc._predict(samples, samples, np.ones(2)))
