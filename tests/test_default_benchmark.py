@@ -62,11 +62,14 @@ def test_default_data_follows_the_protocol(default_data):
     assert abs(TEST_SUBJECT.tempo / DATABASE_SUBJECT.tempo - 1) >= 0.15
 
 
-@pytest.mark.xfail(strict=True, reason="open (recognition issue): measured 0.67 on the default benchmark, across "
-                   "performers (paper: ~0.80, same performer; the paper's protocol on the default data measures "
-                   "0.85, test_same_performer_reaches_the_papers_figure); offline with perfect segmentation the features reach 0.36 / 0.60 (onset window "
-                   "k = 10 / 22) and 0.71 with the whole segment, a classifier trained on whole segments 0.62 "
-                   "(figures/recognition_ceiling.csv); most errors left are kick and punch extents")
+# The issue's bar, asserted as it stands: strict, so it turns red the day the bar is met. The recognition
+# issue is marked blocked on it (the bar lies above every offline ceiling measured; README).
+@pytest.mark.xfail(strict=True, reason="blocked (recognition issue): measured 0.67 on the default benchmark, "
+                   "across performers (paper: ~0.80, same performer; the paper's protocol on the default data "
+                   "measures 0.85, test_same_performer_reaches_the_papers_figure); offline with perfect "
+                   "segmentation the features reach 0.36 / 0.60 (onset window k = 10 / 22) and 0.71 with the "
+                   "whole segment, a classifier trained on whole segments 0.62 (figures/recognition_ceiling.csv); "
+                   "most errors left are kick and punch extents")
 def test_recognition_rate_reaches_the_papers(result):
     print()
     print(result.by_class().to_string())
