@@ -24,7 +24,7 @@ from footsee.motion import Motion
 from footsee.paths import shared_path
 from footsee.pressure import PAPER_PAD, PadSpec, PressureField
 from footsee.synth.behaviours import Behaviour, generate
-from footsee.synth.pad_model import PadSimulation, simulate_pad
+from footsee.synth.pad_model import PadModelParams, PadSimulation, simulate_pad
 from footsee.synth.subject import DATABASE_SUBJECT, Subject
 
 __all__ = [
@@ -60,9 +60,12 @@ class PadTake:
         return self.sim.spec
 
 
-def simulate_take(motion: Motion, spec: PadSpec = PAPER_PAD, seed: int = 0, name: str = "") -> PadTake:
-    """Simulate the pad under a motion (whose rate must be a whole multiple of the pad's) and extract features."""
-    sim = simulate_pad(motion, spec, rng=np.random.default_rng(seed))
+def simulate_take(motion: Motion, spec: PadSpec = PAPER_PAD, seed: int = 0, name: str = "",
+                  body_mass: float | None = None) -> PadTake:
+    """Simulate the pad under a motion (whose rate must be a whole multiple of the pad's) and extract features.
+
+    ``body_mass`` (kg): the performer's; None derives it from the skeleton's height."""
+    sim = simulate_pad(motion, spec, PadModelParams(body_mass=body_mass), rng=np.random.default_rng(seed))
     if abs(sim.motion_rate - motion.rate) > 1e-9:
         raise ValueError(f"simulate_take: motion at {motion.rate:g} Hz is not a whole multiple of the pad's "
                          f"{spec.rate:g} Hz; resample it first")
@@ -73,7 +76,7 @@ def procedural_take(label: str = "kick/left/middle", seed: int = 3, subject: Sub
                     spec: PadSpec = PAPER_PAD) -> tuple[Behaviour, PadTake]:
     """One procedural behaviour (:func:`footsee.synth.behaviours.generate`) on the pad."""
     b = generate(label, subject, np.random.default_rng(seed))
-    return b, simulate_take(b.motion, spec, seed, name=label)
+    return b, simulate_take(b.motion, spec, seed, name=label, body_mass=subject.mass)
 
 
 def hdm05_kick(index: int = 0, performer: str = "bd", rate: float = 60.0) -> Motion | None:

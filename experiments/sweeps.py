@@ -50,6 +50,7 @@ from footsee.normalization import NormalizationParams  # noqa: E402
 from footsee.pressure import PAPER_PAD, PadSpec  # noqa: E402
 from footsee.recognition import RecognitionParams  # noqa: E402
 from footsee.synth.pad_model import PadModelParams, simulate_pad  # noqa: E402
+from footsee.synth.sessions import take_pad_params  # noqa: E402
 
 from experiments.fig_recognition import latency_seconds, run_recognition, summary  # noqa: E402
 
@@ -134,7 +135,8 @@ def _rescale_segments(segments: Sequence[Segment], factor: float, n_frames: int,
 
 def resimulate_take(take: Take, spec: PadSpec, motion_rate: float | None = None,
                     pad_params: PadModelParams | None = None, seed: int | None = None) -> Take:
-    """The take on another pad: the pad simulated again under the same motion (same noise seed).
+    """The take on another pad: the pad simulated again under the same motion (same noise seed and
+    body mass, :func:`~footsee.synth.sessions.take_pad_params`).
 
     When the motion's rate is not a whole multiple of ``spec.rate`` the motion
     is resampled (``motion_rate``, default :func:`motion_rate_for`) and the
@@ -149,7 +151,7 @@ def resimulate_take(take: Take, spec: PadSpec, motion_rate: float | None = None,
         motion = motion.resample(rate)
         segments = _rescale_segments(segments, factor, motion.n_frames, sync_ratio(rate, spec.rate))
     s = int(take.get("pad_seed", 0) if seed is None else seed)
-    sim = simulate_pad(motion, spec, pad_params, rng=np.random.default_rng(s))
+    sim = simulate_pad(motion, spec, take_pad_params(take, pad_params), rng=np.random.default_rng(s))
     meta = dict(take.meta)
     meta.update({"pad": spec.name, "resimulated_from": take.pressure.spec.name})
     return Take(take.name, motion, sim.pressure, segments, take.performer, meta)

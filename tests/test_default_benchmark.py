@@ -132,9 +132,10 @@ def test_false_alarms_are_counted_apart(result):
 def session_truth(default_data):
     from footsee.features import extract_features
     from footsee.synth.pad_model import simulate_pad
+    from footsee.synth.sessions import take_pad_params
 
     take = default_data[1][0].takes[0]
-    sim = simulate_pad(take.motion, take.pressure.spec, rng=take.get("pad_seed"))
+    sim = simulate_pad(take.motion, take.pressure.spec, take_pad_params(take), rng=take.get("pad_seed"))
     np.testing.assert_array_equal(sim.pressure.frames, take.pressure.frames)  # the same simulation
     return sim, extract_features(sim.pressure)
 

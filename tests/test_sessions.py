@@ -67,3 +67,27 @@ def test_small_default_database_covers_repertoire():
     assert sorted(db.counts()) == sorted(procedural_classes())
     assert sum(db.counts().values()) == 25
     assert all(t.performer == DATABASE_SUBJECT.name for t in db)
+
+
+def test_subject_mass_reaches_the_pad():
+    """Doubling ``Subject.mass`` doubles the force the pad reads in quiet stance (within 2 %: level
+    quantisation, the 1 kPa threshold at the footprint's edge and the additive noise do not scale)."""
+    from dataclasses import replace
+
+    from footsee.database import quiet_frames_mask
+
+    light, heavy = (replace(DATABASE_SUBJECT, mass=m) for m in (55.0, 110.0))
+    a, b = (build_session("s", s, LABELS[:1], 12.0, seed=3).takes[0] for s in (light, heavy))
+    np.testing.assert_array_equal(a.motion.root_positions, b.motion.root_positions)  # same motion
+    assert (a.get("body_mass"), b.get("body_mass")) == (55.0, 110.0)
+    quiet = quiet_frames_mask(a)
+    assert quiet.sum() > 60
+    spec = a.pressure.spec
+
+    def read(take):
+        return spec.to_kpa(take.pressure.frames[quiet]).sum(axis=(1, 2)) * spec.sensel_area * 1000.0  # N
+
+    ratio = read(b) / read(a)
+    np.testing.assert_allclose(ratio, 2.0, rtol=0.02)
+    # and the pad reads the body weight itself (within 5 %: the same effects, absolute)
+    np.testing.assert_allclose(np.median(read(a)), 55.0 * 9.81, rtol=0.05)

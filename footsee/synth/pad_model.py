@@ -170,8 +170,9 @@ class PadModelParams:
 
     # -- body ----------------------------------------------------------------
     body_mass: float | None = _p(
-        None, "kg", "None: scaled with the skeleton's height at BMI 22.9 kg/m^2 "
-        "(70 kg at 1.75 m, the brief's default adult; assumption)")
+        None, "kg", "the performer's body mass; the session builders pass Subject.mass. None: "
+        "derived from the skeleton's height at BMI 22.9 kg/m^2 (70 kg at 1.75 m, a typical adult; "
+        "assumption), as for real takes, which carry no mass")
     gravity: float = _p(9.81, "m/s^2", "standard gravity")
     # -- COM filtering ---------------------------------------------------------
     com_cutoff_hz: float = _p(

@@ -794,14 +794,18 @@ def real_session(take: RealTake, seed: int = 0, spec: PadSpec = PAPER_PAD,
 
     The composition and the pad noise are seeded from ``seed`` and the take's
     name (:func:`take_seed`), so a take gives the same session whatever else
-    is built with it.
+    is built with it. Real takes carry no body mass: unless
+    ``pad_params.body_mass`` is set, the simulator derives it from the
+    retargeted skeleton's height; the mass used goes into the take's
+    ``meta["body_mass"]``.
     """
     ts = take_seed(take.name, seed)
     comp = composition if composition is not None else compose_real(take, np.random.default_rng(ts), params, spec)
     sim = simulate_pad(comp.motion, spec, pad_params, rng=np.random.default_rng(ts + 1), placement=comp.placement)
     meta = {"source": take.source, "label": take.label, "kind": take.kind, "mirrored": bool(take.mirrored),
             "take_start": comp.take_start, "take_end": comp.take_end,
-            "quiet_durations": list(comp.quiet_durations), "seed": int(seed), "pad_seed": int(ts + 1)}
+            "quiet_durations": list(comp.quiet_durations), "seed": int(seed), "pad_seed": int(ts + 1),
+            "body_mass": float(sim.body_mass)}
     t = Take(take.name, comp.motion, sim.pressure, comp.segments, take.performer, meta)
     return Database((t,), name=take.name, meta=(("performer", take.performer), ("source", take.source)))
 

@@ -45,6 +45,8 @@ __all__ = [
     "ComposedSession",
     "compose_procedural",
     "session_take",
+    "with_body_mass",
+    "take_pad_params",
     "build_session",
     "default_database",
     "default_session",
@@ -140,12 +142,42 @@ def compose_procedural(subject: Subject, labels: Sequence[str | Behaviour], quie
     return ComposedSession(motion, tuple(segs), tuple(float(x) for x in quiet_durations), action_labels)
 
 
+def with_body_mass(pad_params: PadModelParams | None, body_mass: float | None) -> PadModelParams:
+    """The pad parameters with the performer's body mass (kg) filled in.
+
+    An explicit ``pad_params.body_mass`` wins (it overrides the performer's);
+    ``body_mass=None`` leaves the parameters as they are (the simulator then
+    derives the mass from the skeleton's height).
+
+    >>> with_body_mass(None, 57.0).body_mass
+    57.0
+    >>> with_body_mass(PadModelParams(body_mass=80.0), 57.0).body_mass
+    80.0
+    """
+    params = pad_params or PadModelParams()
+    if body_mass is None or params.body_mass is not None:
+        return params
+    return params.with_(body_mass=float(body_mass))
+
+
+def take_pad_params(take: Take, pad_params: PadModelParams | None = None) -> PadModelParams:
+    """The pad parameters that re-simulate ``take`` as it was built: its recorded ``body_mass``."""
+    return with_body_mass(pad_params, take.get("body_mass"))
+
+
 def session_take(name: str, composed: ComposedSession, spec: PadSpec = PAPER_PAD,
-                 pad_params: PadModelParams | None = None, seed: int = 0, meta: dict | None = None) -> Take:
-    """Simulate the pad for a composed session and wrap it as a :class:`Take`."""
-    sim = simulate_pad(composed.motion, spec, pad_params, rng=np.random.default_rng(seed))
+                 pad_params: PadModelParams | None = None, seed: int = 0, meta: dict | None = None,
+                 body_mass: float | None = None) -> Take:
+    """Simulate the pad for a composed session and wrap it as a :class:`Take`.
+
+    ``body_mass`` (kg) is the performer's (:func:`with_body_mass`); the mass the
+    simulator used goes into the take's ``meta["body_mass"]``, so that the take
+    can be simulated again alike (:func:`take_pad_params`).
+    """
+    sim = simulate_pad(composed.motion, spec, with_body_mass(pad_params, body_mass), rng=np.random.default_rng(seed))
     m = dict(meta or {})
-    m.update({"quiet_durations": list(composed.quiet_durations), "pad_seed": int(seed)})
+    m.update({"quiet_durations": list(composed.quiet_durations), "pad_seed": int(seed),
+              "body_mass": float(sim.body_mass)})
     return Take(name, composed.motion, sim.pressure, composed.segments, composed.motion.performer, m)
 
 
@@ -164,7 +196,8 @@ def build_session(name: str, subject: Subject, labels: Sequence[str], seconds: f
 
     The behaviours are generated first; the quiet standing between them (at
     least ``quiet_min`` s each, random lengths from a Dirichlet split) fills
-    the rest of the requested duration.
+    the rest of the requested duration. The pad is simulated under the
+    subject's body mass (``subject.mass``, unless ``pad_params.body_mass`` is set).
     """
     rng = np.random.default_rng(seed)
     behaviours = [generate(lab, subject, rng) for lab in labels]
@@ -173,7 +206,7 @@ def build_session(name: str, subject: Subject, labels: Sequence[str], seconds: f
     quiet = _quiet_plan(rng, len(labels), total_quiet, quiet_min)
     composed = compose_procedural(subject, behaviours, quiet, rng, name=name)
     take = session_take(name, composed, spec, pad_params, seed=seed + 1,
-                        meta={"subject": subject.name, "seed": int(seed)})
+                        meta={"subject": subject.name, "seed": int(seed)}, body_mass=subject.mass)
     return Database((take,), name=name, meta=(("subject", subject.name), ("seed", int(seed))))
 
 
@@ -282,7 +315,7 @@ def ensure_default(out: str | Path | None = None, rebuild: bool = False, progres
 
 
 #: Bump when the default data's generator changes, so caches are rebuilt.
-BUILDER_VERSION = 4
+BUILDER_VERSION = 5
 
 
 def load_default(out: str | Path | None = None) -> tuple[Database, list[Database]]:
