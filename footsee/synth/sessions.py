@@ -315,7 +315,7 @@ def ensure_default(out: str | Path | None = None, rebuild: bool = False, progres
 
 
 #: Bump when the default data's generator changes, so caches are rebuilt.
-BUILDER_VERSION = 5
+BUILDER_VERSION = 6
 
 
 def load_default(out: str | Path | None = None) -> tuple[Database, list[Database]]:
