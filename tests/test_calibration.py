@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from footsee import calibration as cal
+from footsee.calibration.forward import _build_forward_model
 from footsee.calibration import (
     DEFAULT_THETA,
     PARAMETERS,
@@ -126,7 +127,7 @@ def test_forward_model_is_deterministic(fast_model):
     th = np.array([0.9, 1.1, 0.3, 0.2])
     a = simulate_statistics(th, fast_model)
     b = simulate_statistics(th, fast_model)
-    rebuilt = cal._build_forward_model(StanceProfile(n_instants=8), fast_model.params, 1.75, 0.00508)
+    rebuilt = _build_forward_model(StanceProfile(n_instants=8), fast_model.params, 1.75, 0.00508)
     c = simulate_statistics(th, rebuilt)
     assert np.all(np.isfinite(a))
     np.testing.assert_array_equal(a, b)

@@ -33,6 +33,7 @@ import numpy as np
 
 from ..errors import ValidationError
 from ..motion import Motion
+from ..sole import SOLE_SITES
 from .blend import ease_function
 
 __all__ = [
@@ -49,7 +50,6 @@ __all__ = [
     "fix_transition_contacts",
 ]
 
-SOLE_SITES = ("heel", "ball", "toetip")
 _FEET = ("left", "right")
 _SFX = {"left": "_l", "right": "_r"}
 

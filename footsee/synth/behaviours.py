@@ -79,6 +79,7 @@ from ..labels import QUIET, Segment, class_key, parse_class, procedural_classes
 from ..motion import Motion
 from ..pressure import PAPER_PAD
 from ..skeleton import COMMON_JOINTS, Skeleton
+from ..sole import sole_site_names
 from .anthropometry import center_of_mass as _com_from_positions
 from .legik import (hip_drop_for_reach, planar_leg, planar_leg_angles, quat_apply, quat_axis_angle, quat_conj,
                     quat_mul, quat_sqrt, reach_for_flexion, two_bone)
@@ -111,7 +112,7 @@ RATE = 60.0
 CONTACT_THRESHOLD = 0.005
 
 #: The sole sites of the common skeleton, per side.
-SOLE_SITES = {"left": ("heel_l", "ball_l", "toetip_l"), "right": ("heel_r", "ball_r", "toetip_r")}
+SOLE_SITES = {side: sole_site_names(side) for side in ("left", "right")}
 
 _SIDES = ("left", "right")
 _SI = {"left": 0, "right": 1}
