@@ -4,10 +4,10 @@ The calibration target of :data:`footsee.pad_range.PAPER_RANGE_TARGET` (the
 footwork actions' peaks at 70-90 % of full scale, < 1 % of loaded sensels
 saturated) measured on
 
-* every recording of the default data (``data/default``, built on first use):
-  the peak of each step and kick (its highest sensel), their median as a
-  fraction of full scale, the saturated fraction of all loaded sensels and the
-  median loaded level;
+* the default data (``data/default``, built on first use), pooled -- the
+  target's figure -- and per recording: the peak of each step and kick (its
+  highest sensel), their median as a fraction of full scale, the saturated
+  fraction of all loaded sensels and the median loaded level;
 * the real F-Scan walk (``FrasP01L.asf``, in-shoe, 5.08 mm, kPa) regridded
   onto the paper's 12.7 mm sensels (area-weighted, averaged over 4 x 4 grid
   offsets) and read with the paper pad's calibration at its own 31.25 Hz;
@@ -31,7 +31,7 @@ _ROOT = Path(__file__).resolve().parent.parent
 if str(_ROOT) not in sys.path:
     sys.path.insert(0, str(_ROOT))
 
-from footsee.pad_range import PAPER_RANGE_TARGET, full_scale_for, range_use, span_peaks  # noqa: E402
+from footsee.pad_range import PAPER_RANGE_TARGET, full_scale_for, pooled_range_use, range_use, span_peaks  # noqa: E402
 from footsee.paths import PROJECT_ROOT, shared_path  # noqa: E402
 from footsee.pressure import PAPER_PAD, PadSpec, PressureSequence  # noqa: E402
 from footsee.resample import placement_offset, resample_grid  # noqa: E402
@@ -47,12 +47,12 @@ def action_spans(take, types=PEAK_TYPES) -> list[tuple[int, int]]:
     return [(s.pad_start, s.pad_end) for s in take.segments if s.label.split("/")[0] in types]
 
 
-def default_data_rows(spec: PadSpec = PAPER_PAD) -> list[dict]:
-    """One row per recording of the default data."""
+def default_data_rows(spec: PadSpec = PAPER_PAD) -> tuple[list[dict], np.ndarray]:
+    """One row per recording of the default data and one of them pooled (the target's); the pooled peaks (kPa)."""
     from footsee.database import load_database
     from footsee.synth.sessions import ensure_default
 
-    rows = []
+    rows, pooled, all_kpa = [], [], []
     for name, path in ensure_default(progress=False).items():
         db = load_database(path)
         frames = np.concatenate([t.pressure.frames for t in db.takes])
@@ -63,9 +63,16 @@ def default_data_rows(spec: PadSpec = PAPER_PAD) -> list[dict]:
         seq = PressureSequence(frames, np.arange(len(frames)) / spec.rate, db.takes[0].pressure.spec)
         use = range_use(seq, spans)
         peaks_kpa = seq.spec.to_kpa(span_peaks(frames, spans))
+        pooled.append((seq, spans))
+        all_kpa.append(peaks_kpa)
         rows.append(_row(name, "simulated (default data)", seq.spec, use, float(np.median(peaks_kpa)),
-                         f"median of {use.n_peaks} step and kick peaks"))
-    return rows
+                         f"median of {use.n_peaks} step and kick peaks; per recording, for information"))
+    all_kpa = np.concatenate(all_kpa)
+    use = pooled_range_use(pooled)
+    rows.append(_row("default data, pooled", "simulated (default data)", pooled[0][0].spec, use,
+                     float(np.median(all_kpa)), f"the target: median of all {use.n_peaks} step and kick peaks "
+                                                 f"of the {len(pooled)} recordings"))
+    return rows, all_kpa
 
 
 def fscan_on_pad(spec: PadSpec = PAPER_PAD, path=None, n_offsets: int = N_OFFSETS):
@@ -117,13 +124,6 @@ def regional_peaks(stances, to_pitch: float | None = None, n_offsets: int = N_OF
     return {"heel": np.asarray(heel), "forefoot": np.asarray(fore)}
 
 
-def centred_full_scale(peaks_kpa, target=PAPER_RANGE_TARGET) -> float:
-    """The full scale at which the lowest and the highest of ``peaks_kpa`` are equally far inside
-    the target's band: ``(min + max) / (peak_low + peak_high)``."""
-    p = np.asarray(peaks_kpa, dtype=float)
-    return float((p.min() + p.max()) / (target.peak_low + target.peak_high))
-
-
 def _row(name, source, spec, use, peak_kpa, note) -> dict:
     return {"recording": name, "source": source, "full_scale_kpa": spec.saturation_kpa,
             "peak_kpa": round(peak_kpa, 1), "peak_fraction": round(use.peak_fraction, 3),
@@ -163,12 +163,9 @@ def walking_rows(spec: PadSpec = PAPER_PAD) -> list[dict]:
 
 
 def main(argv=None) -> int:
-    rows = default_data_rows()
-    peaks = [r["peak_kpa"] for r in rows]
-    t = PAPER_RANGE_TARGET
-    print(f"full scale that puts the median recording's step/kick peak at 80 %: {full_scale_for(peaks):.0f} kPa; "
-          f"that centres the recordings' spread in {100 * t.peak_low:.0f}-{100 * t.peak_high:.0f} % "
-          f"(equal margins): {centred_full_scale(peaks):.0f} kPa; PAPER_PAD: {PAPER_PAD.saturation_kpa:.0f} kPa")
+    rows, peaks = default_data_rows()
+    print(f"full scale that puts the pooled step and kick peaks' median at 80 %: {full_scale_for(peaks):.0f} kPa; "
+          f"PAPER_PAD: {PAPER_PAD.saturation_kpa:.0f} kPa")
     if shared_path("pressure", "footpress_fscan", "FrasP01L.asf").exists():
         rows += walking_rows()
     else:

@@ -9,7 +9,8 @@ scale that puts given peaks at a given fraction of the range.
 
 The paper's pad (§4.1: 0.5 in sensels, one byte each, 1..255 levels) is
 calibrated to :data:`PAPER_RANGE_TARGET`: the footwork actions' peaks (each
-action's highest sensel) at 70-90 % of full scale, fewer than 1 % of the
+action's highest sensel; the median over all the set-up's recordings,
+:func:`pooled_range_use`) at 70-90 % of full scale, fewer than 1 % of the
 loaded sensels at the top level (``docs/decisions.md``, "Pad range").
 
 >>> import numpy as np
@@ -32,7 +33,8 @@ import numpy as np
 from .errors import ValidationError
 from .pressure import PressureSequence
 
-__all__ = ["RangeTarget", "RangeUse", "PAPER_RANGE_TARGET", "range_use", "span_peaks", "full_scale_for"]
+__all__ = ["RangeTarget", "RangeUse", "PAPER_RANGE_TARGET", "range_use", "pooled_range_use", "span_peaks",
+           "full_scale_for"]
 
 
 @dataclass(frozen=True)
@@ -100,16 +102,33 @@ def range_use(seq: PressureSequence, spans: Sequence[tuple[int, int]] | None = N
         The pad's frames (levels) and spec.
     spans
         Pad-frame spans ``[a, b)`` whose peaks count (e.g. the footwork
-        actions' segments); ``None``: every frame is its own span.
+        actions' segments); ``None``: every loaded frame is its own span.
     """
-    f = seq.frames
-    top = int(seq.spec.levels)
-    loaded = f[f > 0]
+    return pooled_range_use([(seq, spans)])
+
+
+def pooled_range_use(recordings: Iterable[tuple[PressureSequence, Sequence[tuple[int, int]] | None]]) -> RangeUse:
+    """:func:`range_use` of several recordings of one pad set-up, their peaks and loaded sensels pooled.
+
+    A set-up is calibrated once for its performers: the target speaks of all
+    their footwork (a lighter performer's peaks sit lower in the range).
+    """
+    peaks, loaded, top = [], [], None
+    for seq, spans in recordings:
+        f = seq.frames
+        if top is not None and int(seq.spec.levels) != top:
+            raise ValidationError(f"pooled_range_use: pad {seq.spec.name!r} has {seq.spec.levels} levels, "
+                                  f"the others {top}")
+        top = int(seq.spec.levels)
+        loaded.append(f[f > 0])
+        if spans is None:
+            spans = [(i, i + 1) for i in range(f.shape[0]) if f[i].any()]
+        peaks.append(span_peaks(f, spans))
+    if top is None:
+        raise ValidationError("pooled_range_use: no recording given")
+    loaded, peaks = np.concatenate(loaded), np.concatenate(peaks)
     if loaded.size == 0:
-        raise ValidationError(f"range_use: recording on pad {seq.spec.name!r} has no loaded sensel")
-    if spans is None:
-        spans = [(i, i + 1) for i in range(f.shape[0]) if f[i].any()]
-    peaks = span_peaks(f, spans)
+        raise ValidationError("range_use: the recording has no loaded sensel")
     if peaks.size == 0:
         raise ValidationError("range_use: no span holds a frame of the recording")
     return RangeUse(

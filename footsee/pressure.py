@@ -50,12 +50,12 @@ class PadSpec:
         Highest level; 0 is no contact and 1..levels are pressure levels.
     saturation_kpa
         Pressure mapped to the top level (linear calibration, 0 kPa -> 0).
-        Default 410 kPa (1.61 kPa per level): the paper's pad is set up for
+        Default 400 kPa (1.57 kPa per level): the paper's pad is set up for
         its repertoire as a real pad is for an activity
         (:data:`footsee.pad_range.PAPER_RANGE_TARGET`: the footwork's peaks
         at 70-90 % of full scale, < 1 % of the loaded sensels saturated);
-        410 kPa centres the default data's recordings in that band
-        (``figures/pad_range.csv``, ``docs/decisions.md``).
+        400 kPa puts the median of the default data's step and kick peaks at
+        80 % (``figures/pad_range.csv``, ``docs/decisions.md``).
     threshold_kpa
         Pressure below which a sensel reads 0 (the sensor's contact threshold).
     x0, z0
@@ -69,7 +69,7 @@ class PadSpec:
     pitch: float = 0.0127
     rate: float = 12.0
     levels: int = 255
-    saturation_kpa: float = 410.0
+    saturation_kpa: float = 400.0
     threshold_kpa: float = 1.0
     x0: float = 0.0
     z0: float = 0.0

@@ -321,6 +321,18 @@ def test_dead_sensels_read_zero():
     assert np.all(sim.force_on_pad > 0.99 * BW)  # the model still loads them
 
 
+def test_unloaded_sensels_read_zero_with_the_default_noise():
+    """The sensor's default noise stays below the contact threshold: every sensel read non-zero carries
+    load from a foot (no noise sensels elsewhere on the pad)."""
+    sim = simulate_pad(squat(60, depth=0.5), rng=5)
+    loaded = sim.pressure.frames > 0
+    assert loaded.any()
+    np.testing.assert_array_equal(sim.foot_labels > 0, loaded)
+    # a noisier sensor (additive sd above a seventh of the threshold) reads noise off the feet
+    noisy = simulate_pad(squat(60, depth=0.5), params=PadModelParams(noise_add_kpa=0.4), rng=5)
+    assert ((noisy.pressure.frames > 0) & (noisy.foot_labels == 0)).sum() > len(noisy)
+
+
 def test_saturation_at_the_top_level():
     spec = PAPER_PAD.with_(saturation_kpa=20.0)
     sim = simulate_pad(standing(30), spec, params=QUIET)

@@ -56,10 +56,10 @@ V = _load_validate()
 
 # Every metric is asserted inside its range; none is a known miss. Measured
 # (figures/pad_validation.csv) against the barefoot SpeedPP2DS reference: hu1
-# 1.12 (subject medians 0.25..1.23, tolerance 0.11..1.37), hu2 1.01
+# 1.13 (subject medians 0.25..1.23, tolerance 0.11..1.37), hu2 1.01
 # (0.017..1.13; 0..1.20), hu1_peak 0.55 (0.45..0.94; 0.32..1.07), hu2_peak
-# 0.22 (0.15..0.72; 0.08..0.79), arch_index 0.198 (0.005..0.258; 0..0.286)
-# and chippaux_smirak 0.229 (0..0.404; 0..0.404) -- the arch rows below the
+# 0.23 (0.15..0.72; 0.08..0.79), arch_index 0.198 (0.005..0.258; 0..0.286)
+# and chippaux_smirak 0.184 (0..0.404; 0..0.404) -- the arch rows below the
 # literature's normal bands (0.21-0.26, 0.25-0.45), as 9 of the 10 barefoot
 # subjects' arch indices are.
 

@@ -102,7 +102,7 @@ def test_calibration_monotone_and_within_one_level():
 
 def test_levels_kpa_levels_round_trip():
     spec = PadSpec()
-    levels = np.arange(2, 256)  # level 1 lies below the default 2 kPa threshold (1 level = 1.61 kPa)
+    levels = np.arange(2, 256)  # level 1 reads 0.8 kPa, below the default 1 kPa threshold (1 level = 1.57 kPa)
     np.testing.assert_array_equal(spec.to_levels(spec.to_kpa(levels)), levels)
     assert spec.to_kpa(np.array([0]))[0] == 0.0
 

@@ -169,8 +169,9 @@ class PadModelParams:
         "accuracy; assumption)")
     noise_mult_sd: float = _p(0.03, "-", "frame-to-frame multiplicative noise (assumption)")
     noise_add_kpa: float = _p(
-        0.3, "kPa", "additive noise; well below the 2 kPa threshold so unloaded "
-        "sensels stay 0 (assumption)")
+        0.1, "kPa", "additive noise (assumption), at most a seventh of the pad's 1 kPa contact threshold "
+        "so that unloaded sensels stay 0, the threshold's purpose (0.3 kPa, above a seventh, drew about "
+        "2 level-1 sensels per frame anywhere on the pad)")
     dead_fraction: float = _p(0.0, "-", "fraction of dead (always 0) sensels")
 
     def __post_init__(self) -> None:

@@ -69,17 +69,25 @@ def sensor_pattern(spec: PadSpec, params: PadModelParams, rng: np.random.Generat
     return gain, dead
 
 
+#: Pressure (kPa) at or below which a sensel counts as unloaded for the sparse noise: a millionth of
+#: a kPa, far below any level, far above round-off (a load share of 1e-16 gives ~1e-13 kPa). Such a
+#: sensel reads 0 whatever its noise; not drawing noise for it keeps the noise stream independent of
+#: round-off in the load.
+LOAD_FLOOR_KPA = 1e-6
+
+
 def readout(kpa, spec, params, gain, dead, rng):
     """Gain, noise, dead sensels and calibration (see :func:`sensor_readout`).
 
     When the additive noise cannot reach the contact threshold (threshold >
     7 sd: probability < 1e-12 per sensel), unloaded sensels stay 0 and the
-    noise is drawn for the loaded sensels only, which is much faster.
+    noise is drawn for the loaded sensels only (above :data:`LOAD_FLOOR_KPA`),
+    which is much faster.
     """
     y = kpa * gain
     sparse = params.noise_add_kpa * 7.0 < spec.threshold_kpa
     if sparse:
-        on = np.nonzero(y > 0)
+        on = np.nonzero(y > LOAD_FLOOR_KPA)
         v = y[on]
         if params.noise_mult_sd > 0:
             v = v * (1.0 + params.noise_mult_sd * rng.standard_normal(v.shape))

@@ -292,7 +292,7 @@ def ensure_default(out: str | Path | None = None, rebuild: bool = False, progres
     paths = {n: out / f"{n}.fsdb" for n in builders}
     manifest = out / "manifest.json"
     want = {"seeds": {k: (list(v) if isinstance(v, tuple) else v) for k, v in DEFAULT_SEEDS.items()},
-            "builder": BUILDER_VERSION}
+            "builder": BUILDER_VERSION, "pad": repr(PAPER_PAD), "pad_params": repr(PadModelParams())}
     if not rebuild and manifest.exists() and all(p.exists() for p in paths.values()):
         try:
             if json.loads(manifest.read_text()) == want:
@@ -315,7 +315,7 @@ def ensure_default(out: str | Path | None = None, rebuild: bool = False, progres
 
 
 #: Bump when the default data's generator changes, so caches are rebuilt.
-BUILDER_VERSION = 6
+BUILDER_VERSION = 7
 
 
 def load_default(out: str | Path | None = None) -> tuple[Database, list[Database]]:
