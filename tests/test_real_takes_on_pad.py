@@ -40,7 +40,9 @@ def test_every_real_take_simulates_in_sync(real_takes):
         take = Take(m.name, m60, p, (), m.performer)  # validates that both clocks line up
         assert take.ratio == 5
         n_pad += len(p)
-        # something is on the pad at the start of every standing take
+        # something is on the pad within the first second of every standing take (the HDM05 "cut"
+        # takes start mid-motion: 3 of 193 start airborne or with both soles above the floor, a hop,
+        # a jog and an elbow-to-knee, loaded from their 3rd or 4th pad frame)
         if "lieDown" not in m.name:
-            assert p.frames[0].any(), m.name
+            assert p.frames[:12].any(), m.name
     assert n_pad > 3000
