@@ -1,10 +1,14 @@
-"""Speed of the pad simulator: pad frames per second on the paper's pad.
+"""Speed of the pad simulator: pad frames per second on the paper's pad, compiled against the reference.
 
 The default data (the database and eight sessions) needs ~28 minutes of 60 Hz motion through
-:func:`footsee.synth.pad_model.simulate_pad` (12 Hz, 64 x 80 sensels). This
-prints pad frames/s for a procedural motion on the common skeleton (quiet
-sway with knee bends and alternating foot lifts, so both feet load, unload
-and roll) and, when the shared data is present, for a Bandai kick take.
+:func:`footsee.synth.pad_model.simulate_pad` (12 Hz, 64 x 80 sensels). This prints, in one run,
+pad frames/s of the numpy reference (``engine="reference"``) and of the compiled path (the
+default), their ratio, and how much of the compiled run is the motion's forward kinematics
+(``Motion.fk``, which the simulator calls once per take) -- with the simulator's own rate
+without it -- for a procedural motion on the common skeleton (quiet sway with knee bends and
+alternating foot lifts, so both feet load, unload and roll) and, when the shared data is
+present, for a Bandai kick take. Times are the best of ``repeat`` runs, wall clock and process
+CPU time; on a shared machine compare the ratios, not the absolute figures.
 Run: ``python benchmarks/bench_pad_model.py [seconds]``.
 """
 
@@ -46,17 +50,36 @@ def procedural_motion(seconds: float, rate: float = 60.0) -> Motion:
     return Motion(sk, Rotation.from_rotvec(rv), root, rate, name="bench-procedural")
 
 
-def bench(motion: Motion, label: str, repeat: int = 2) -> None:
-    simulate_pad(motion[: min(motion.n_frames, 120)])  # warm-up
-    best = np.inf
+def _best(fn, repeat: int) -> tuple[float, float, object]:
+    """Best wall and CPU seconds of ``repeat`` calls, and the last result."""
+    wall, cpu, out = np.inf, np.inf, None
     for _ in range(repeat):
-        t0 = time.perf_counter()
-        sim = simulate_pad(motion, PAPER_PAD, PadModelParams(), rng=0)
-        best = min(best, time.perf_counter() - t0)
-    n = len(sim)
-    print(f"{label}: {motion.n_frames} motion frames at {motion.rate:g} Hz -> {n} pad frames "
-          f"in {best:.2f} s = {n / best:,.0f} pad frames/s ({motion.n_frames / best:,.0f} motion frames/s); "
-          f"40 min of 60 Hz motion would take ~{40 * 60 * 12 / (n / best):.0f} s")
+        t0, c0 = time.perf_counter(), time.process_time()
+        out = fn()
+        wall, cpu = min(wall, time.perf_counter() - t0), min(cpu, time.process_time() - c0)
+    return wall, cpu, out
+
+
+def bench(motion: Motion, label: str, repeat: int = 3) -> dict:
+    """Pad frames/s of both engines on one motion, their ratio and the FK share; prints one block."""
+    simulate_pad(motion[: min(motion.n_frames, 120)])  # warm-up (and the compiled kernel's load)
+    params = PadModelParams()
+    ref_w, ref_c, ref = _best(lambda: simulate_pad(motion, PAPER_PAD, params, rng=0, engine="reference"), repeat)
+    fast_w, fast_c, fast = _best(lambda: simulate_pad(motion, PAPER_PAD, params, rng=0), repeat)
+    fk_w, fk_c, _ = _best(motion.fk, repeat)
+    n = len(fast)
+    same = bool(np.array_equal(ref.pressure.frames, fast.pressure.frames))
+    out = {"pad_frames": n, "reference_fps": n / ref_w, "compiled_fps": n / fast_w, "ratio": ref_w / fast_w,
+           "reference_cpu_fps": n / ref_c, "compiled_cpu_fps": n / fast_c, "fk_share": fk_c / fast_c,
+           "compiled_without_fk_cpu_fps": n / max(fast_c - fk_c, 1e-9), "identical_frames": same}
+    print(f"{label}: {motion.n_frames} motion frames at {motion.rate:g} Hz -> {n} pad frames")
+    print(f"  reference {out['reference_fps']:,.0f} pad frames/s (cpu {out['reference_cpu_fps']:,.0f}); "
+          f"compiled {out['compiled_fps']:,.0f} (cpu {out['compiled_cpu_fps']:,.0f}); "
+          f"ratio {out['ratio']:.1f}x wall, {ref_c / fast_c:.1f}x cpu; identical frames: {same}")
+    print(f"  of the compiled run, Motion.fk takes {100 * out['fk_share']:.0f} % (cpu); the simulator without it: "
+          f"{out['compiled_without_fk_cpu_fps']:,.0f} pad frames/s (cpu); 40 min of 60 Hz motion: "
+          f"~{40 * 60 * 12 / out['compiled_fps']:.0f} s compiled, ~{40 * 60 * 12 / out['reference_fps']:.0f} s reference")
+    return out
 
 
 def main(argv=None) -> int:

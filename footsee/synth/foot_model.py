@@ -174,7 +174,7 @@ def _sole_frames(sites: np.ndarray, ankles: np.ndarray):
     return left * sign
 
 
-def _sole_weights(foot: FootModel) -> np.ndarray:
+def sole_weights(foot: FootModel) -> np.ndarray:
     """Interpolation weights ``(P, 3)`` of each sole sample on the heel, ball and toe-tip sites."""
     s = foot.s
     sb = foot.s_ball
@@ -196,7 +196,7 @@ def sole_samples(foot: FootModel, sites: np.ndarray, ankles: np.ndarray) -> np.n
     foot (heel -> ball rigid with the ankle, ball -> toe tip with the toes)
     and straight across it along the medial vector of :func:`_sole_frames`.
     """
-    w = _sole_weights(foot)
+    w = sole_weights(foot)
     med = _sole_frames(sites, ankles)  # (N, 2, 3)
     axis_pts = np.matmul(w, sites)  # (P, 3) @ (N, 2, 3, 3) -> (N, 2, P, 3)
     return axis_pts + foot.u[None, None, :, None] * med[:, :, None, :]
@@ -204,7 +204,7 @@ def sole_samples(foot: FootModel, sites: np.ndarray, ankles: np.ndarray) -> np.n
 
 def sample_speeds(foot: FootModel, site_speed_vec: np.ndarray) -> np.ndarray:
     """Speeds ``(N, 2, P)`` of the samples from the sites' velocities ``(N, 2, 3, 3)``."""
-    w = _sole_weights(foot)
+    w = sole_weights(foot)
     v = np.matmul(w, site_speed_vec)
     return np.linalg.norm(v, axis=-1)
 

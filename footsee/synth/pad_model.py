@@ -56,6 +56,11 @@ resamples the motion first to ``ceil(rate / pad_rate) * pad_rate`` Hz (with a
 All parameters live in :class:`PadModelParams`, each with its source
 (:func:`parameter_table` lists them).
 
+Stages 3-5 run per instant in compiled loops (:mod:`~footsee.synth.pad_kernel`,
+``engine="compiled"``, the default) or as the numpy stages of the modules
+below over whole chunks of instants (``engine="reference"``), which the
+compiled path is tested against: the same frames on the default data.
+
 One module per concept; this one chains them and re-exports their public
 names: :mod:`~footsee.synth.pad_params` (the parameter table),
 :mod:`~footsee.synth.pad_placement` (stage 1),
@@ -80,7 +85,7 @@ from .anthropometry import body_height, body_mass_from_height, center_of_mass
 from .foot_model import FootModel, contact_weight, foot_model, plantar_shape, sample_speeds, sole_samples
 from .pad_params import DEFAULT_PLANTAR_REGIONS, PadModelParams, PlantarRegion, parameter_table
 from .pad_placement import PadPlacement, estimate_floor, estimate_placement, foot_tracks, lowpass
-from .pad_sensor import as_rng, readout, render_forces, sensor_pattern, sensor_readout
+from .pad_sensor import as_rng, readout, readout_sparse, render_forces, sensor_pattern, sensor_readout
 from .plantar_load import clip_to_hull, com_dynamics, load_split, shrink_dynamic, spread_two_segments, tilt_to_cop
 
 __all__ = [
@@ -193,7 +198,7 @@ def _interp(a: np.ndarray, u: np.ndarray) -> np.ndarray:
 
 
 def simulate_pad(motion: Motion, spec: PadSpec = PAPER_PAD, params: PadModelParams | None = None,
-                 rng=None, placement: PadPlacement | None = None) -> PadSimulation:
+                 rng=None, placement: PadPlacement | None = None, engine: str = "compiled") -> PadSimulation:
     """Simulate the pressure pad under a motion (module docstring: the stages).
 
     Parameters
@@ -213,12 +218,19 @@ def simulate_pad(motion: Motion, spec: PadSpec = PAPER_PAD, params: PadModelPara
         Motion world -> pad world; ``None`` estimates it
         (:func:`estimate_placement`). Pass one placement to keep several takes
         of a performer in one frame, or :meth:`PadPlacement.identity`.
+    engine
+        ``"compiled"`` (default): stages 3-5 per instant in compiled loops
+        (:mod:`~footsee.synth.pad_kernel`); ``"reference"``: the numpy stages,
+        the reference the compiled path is tested against (forces to ~1e-12
+        relative, identical frames on the default data).
 
     Returns
     -------
     PadSimulation
     """
     params = params or PadModelParams()
+    if engine not in _ENGINES:
+        raise ValidationError(f"simulate_pad: engine must be one of {', '.join(_ENGINES)}, got {engine!r}")
     if not isinstance(motion, Motion):
         raise ValidationError(f"simulate_pad: expected a Motion, got {type(motion).__name__}")
     ratio = motion.rate / spec.rate
@@ -259,8 +271,8 @@ def simulate_pad(motion: Motion, spec: PadSpec = PAPER_PAD, params: PadModelPara
         p1 = min(n_pad, p0 + _CHUNK)
         k = np.arange(n_sub)
         u = (np.arange(p0, p1)[:, None] * r + (k[None, :] + 0.5) * r / n_sub - 0.5).ravel()
-        parts.append(_render_chunk(foot, spec, params, u, p1 - p0, n_sub, S, A, site_vel, force, cop_pend,
-                                   com_f, gain, dead, gen))
+        ins = _Instants.at(u, S, A, site_vel, force, cop_pend, com_f)
+        parts.append(_ENGINES[engine](foot, spec, params, ins, p1 - p0, n_sub, gain, dead, gen))
     out = {key: np.concatenate([pt[key] for pt in parts]) for key in parts[0]}
     pressure = PressureSequence(out["levels"], np.arange(n_pad, dtype=float) / spec.rate, spec)
     return PadSimulation(
@@ -286,23 +298,36 @@ def simulate_pad(motion: Motion, spec: PadSpec = PAPER_PAD, params: PadModelPara
 _CHUNK = 256
 
 
-def _render_chunk(foot, spec, params, u, n_pad, n_sub, S, A, site_vel, force, cop_pend, com_f, gain, dead, gen):
-    """Contact, load and sensor for the instants ``u`` (motion-frame units) of ``n_pad`` pad frames."""
-    N = u.size
-    Si = _interp(S, u)
-    Ai = _interp(A, u)
-    Vi = _interp(site_vel, u)
-    Fi = _interp(force, u)
-    Pi = _interp(cop_pend, u)
+@dataclass(frozen=True, eq=False)
+class _Instants:
+    """The inputs of stages 3-5 at the instants ``u`` (motion-frame units), interpolated."""
 
+    S: np.ndarray  # (N, 2, 3, 3) sole sites
+    A: np.ndarray  # (N, 2, 3) ankles
+    V: np.ndarray  # (N, 2, 3, 3) site velocities
+    F: np.ndarray  # (N,) pendulum force
+    P: np.ndarray  # (N, 2) pendulum COP
+    C: np.ndarray  # (N, 2) COM (x, z)
+    com: np.ndarray  # (N, 3) COM
+
+    @classmethod
+    def at(cls, u, S, A, site_vel, force, cop_pend, com_f) -> "_Instants":
+        com = _interp(com_f, u)
+        return cls(_interp(S, u), _interp(A, u), _interp(site_vel, u), _interp(force, u), _interp(cop_pend, u),
+                   _interp(com_f[:, [0, 2]], u), com)
+
+
+def _render_chunk(foot, spec, params, ins, n_pad, n_sub, gain, dead, gen):
+    """The numpy stages 3-5 (the reference): contact, load and the dense sensor readout."""
+    N = ins.F.size
     # -- sole samples and contact ------------------------------------------------
-    X = sole_samples(foot, Si, Ai)  # (N, 2, P, 3)
-    spd = sample_speeds(foot, Vi)  # (N, 2, P)
+    X = sole_samples(foot, ins.S, ins.A)  # (N, 2, P, 3)
+    spd = sample_speeds(foot, ins.V)  # (N, 2, P)
     c = contact_weight(X[..., 1], spd, params)  # (N, 2, P)
     w = foot.base[None, None, :] * c
     xz = X[..., [0, 2]]
     strength = c.max(axis=-1)  # (N, 2)
-    Fi = Fi * strength.max(axis=-1)
+    Fi = ins.F * strength.max(axis=-1)
 
     # -- support polygon and load split -------------------------------------------
     W = w.sum(axis=-1)
@@ -322,7 +347,7 @@ def _render_chunk(foot, spec, params, u, n_pad, n_sub, S, A, site_vel, force, co
     rest_down = (hact & ~toe_v).any(axis=-1, keepdims=True)
     hact = hact & ~(toe_v & rest_down)
     K = hv.size
-    p_clip = clip_to_hull(Pi, hverts.reshape(N, 2 * K, 2), hact.reshape(N, 2 * K))
+    p_clip = clip_to_hull(ins.P, hverts.reshape(N, 2 * K, 2), hact.reshape(N, 2 * K))
     # lever arms: the nearest point of each foot's support to the COP
     near = clip_to_hull(np.repeat(p_clip, 2, axis=0), hverts.reshape(N * 2, K, 2),
                         hact.reshape(N * 2, K)).reshape(N, 2, 2)
@@ -334,9 +359,8 @@ def _render_chunk(foot, spec, params, u, n_pad, n_sub, S, A, site_vel, force, co
     q = np.einsum("nf,nfi->ni", share, centres)
     # The dynamic part d = p - x_c of each foot's offset is weighed against the
     # foot's support spread (shrink_dynamic); the quasi-static part is kept.
-    Ci = _interp(com_f[:, [0, 2]], u)
-    d_i = p_clip - Ci
-    targets = centres + (Ci - q)[:, None, :] + shrink_dynamic(d_i, centres, w, xz, params)
+    d_i = p_clip - ins.C
+    targets = centres + (ins.C - q)[:, None, :] + shrink_dynamic(d_i, centres, w, xz, params)
     ft = clip_to_hull(targets.reshape(N * 2, 2), hverts.reshape(N * 2, K, 2),
                       hact.reshape(N * 2, K)).reshape(N, 2, 2)
     frac, cen = spread_two_segments(foot, params, w, c, xz, ft)
@@ -354,7 +378,50 @@ def _render_chunk(foot, spec, params, u, n_pad, n_sub, S, A, site_vel, force, co
     labels = np.where(kpa[:, 0] >= kpa[:, 1], 1, 2)
     labels = np.where((levels > 0) & (total_kpa > 0), labels, 0).astype(np.int8)
 
-    # -- ground truth per pad frame ------------------------------------------------------
+    def region_contact(part):
+        bw = foot.base * (foot.part == part)
+        return (c @ bw) / bw.sum()
+
+    region = np.stack([region_contact(0), region_contact(2)], axis=-1)  # (N, 2, heel / forefoot)
+    out = _ground_truth(Fi, share, cen, region, ins, n_pad, n_sub, params)
+    out.update(levels=levels, labels=labels, force_on_pad=grid.sum(axis=(1, 2, 3)))
+    return out
+
+
+def _render_chunk_compiled(foot, spec, params, ins, n_pad, n_sub, gain, dead, gen):
+    """Stages 3-5 by :func:`~footsee.synth.pad_kernel.render_instants`, then the sparse sensor readout."""
+    from .pad_kernel import foot_arrays, render_instants  # numba loads on first use only
+
+    N = ins.F.size
+    fa = foot_arrays(foot)
+    Pn = fa[0].shape[1]
+    prm = np.array([params.contact_full_height, params.contact_zero_height, params.contact_full_speed,
+                    params.contact_zero_speed, params.support_margin, params.support_contact,
+                    params.cop_error_static, params.cop_error_dynamic, params.tilt_iterations], dtype=float)
+    grid = (int(spec.rows), int(spec.cols), float(spec.x0), float(spec.z0), float(spec.pitch))
+    region_w = np.stack([foot.base * (foot.part == 0), foot.base * (foot.part == 2)]).astype(float)
+    Fi, share, cen, region = np.empty(N), np.empty((N, 2)), np.empty((N, 2, 2)), np.empty((N, 2, 2))
+    cap = n_pad * min(spec.rows * spec.cols, 2 * Pn * n_sub)
+    frame, cell, g = np.empty(cap, np.int64), np.empty(cap, np.int64), np.empty((cap, 2))
+    m = render_instants(np.ascontiguousarray(ins.S), np.ascontiguousarray(ins.A), np.ascontiguousarray(ins.V),
+                        np.ascontiguousarray(ins.F), np.ascontiguousarray(ins.P), np.ascontiguousarray(ins.C),
+                        n_sub, fa, prm, grid, region_w, Fi, share, cen, region, frame, cell, g)
+    frame, cell, g = frame[:m], cell[:m], g[:m] / n_sub
+    kpa = g / spec.sensel_area / 1000.0  # (M, 2)
+    total_kpa = kpa[:, 0] + kpa[:, 1]
+    levels = readout_sparse(n_pad, frame, cell, total_kpa, spec, params, gain, dead, gen)
+    read = levels.reshape(n_pad, -1)[frame, cell] > 0
+    labels = np.zeros((n_pad, spec.rows * spec.cols), np.int8)
+    labels[frame[read], cell[read]] = np.where(kpa[read, 0] >= kpa[read, 1], 1, 2)
+    labels = labels.reshape(levels.shape)
+    out = _ground_truth(Fi, share, cen, region, ins, n_pad, n_sub, params)
+    out.update(levels=levels, labels=labels,
+               force_on_pad=np.bincount(frame, weights=g[:, 0] + g[:, 1], minlength=n_pad))
+    return out
+
+
+def _ground_truth(Fi, share, cen, region, ins, n_pad, n_sub, params) -> dict:
+    """Per pad frame: force, COP, load share, contact flags, ankles and COM (subframes averaged)."""
     def per_pad(a):
         return a.reshape((n_pad, n_sub) + a.shape[1:]).mean(axis=1)
 
@@ -366,20 +433,16 @@ def _render_chunk(foot, spec, params, u, n_pad, n_sub, S, A, site_vel, force, co
     cop = np.where((Fsum > 0)[:, None], cop, np.nan)
     sh = np.einsum("ts,tsf->tf", Fw, share.reshape(n_pad, n_sub, 2)) / Fs
     sh = np.where((Fsum > 0)[:, None], sh, 0.0)
-
-    def region_contact(part):
-        bw = foot.base * (foot.part == part)
-        return (c @ bw) / bw.sum()
-
     return {
-        "levels": levels,
-        "labels": labels,
         "total_force": per_pad(Fi),
-        "force_on_pad": grid.sum(axis=(1, 2, 3)),
         "cop": cop,
         "load_share": sh,
-        "heel_contact": per_pad(region_contact(0)) >= params.flag_fraction,
-        "forefoot_contact": per_pad(region_contact(2)) >= params.flag_fraction,
-        "ankle_xz": per_pad(Ai[..., [0, 2]]),
-        "com": per_pad(_interp(com_f, u)),
+        "heel_contact": per_pad(region[..., 0]) >= params.flag_fraction,
+        "forefoot_contact": per_pad(region[..., 1]) >= params.flag_fraction,
+        "ankle_xz": per_pad(ins.A[..., [0, 2]]),
+        "com": per_pad(ins.com),
     }
+
+
+#: The implementations of stages 3-5, by ``simulate_pad``'s ``engine``.
+_ENGINES = {"compiled": _render_chunk_compiled, "reference": _render_chunk}

@@ -15,7 +15,8 @@ from ..errors import ValidationError
 from ..pressure import PadSpec
 from .pad_params import PadModelParams
 
-__all__ = ["render_forces", "sensor_pattern", "readout", "sensor_readout", "as_rng"]
+__all__ = ["render_forces", "sensor_pattern", "readout", "readout_sparse", "noise_is_sparse", "sensor_readout",
+           "as_rng"]
 
 
 def as_rng(rng) -> np.random.Generator:
@@ -72,8 +73,45 @@ def sensor_pattern(spec: PadSpec, params: PadModelParams, rng: np.random.Generat
 #: Pressure (kPa) at or below which a sensel counts as unloaded for the sparse noise: a millionth of
 #: a kPa, far below any level, far above round-off (a load share of 1e-16 gives ~1e-13 kPa). Such a
 #: sensel reads 0 whatever its noise; not drawing noise for it keeps the noise stream independent of
-#: round-off in the load.
+#: round-off in the load (the compiled and the numpy stages then draw the same numbers).
 LOAD_FLOOR_KPA = 1e-6
+
+
+def noise_is_sparse(spec: PadSpec, params: PadModelParams) -> bool:
+    """True when the additive noise cannot lift an unloaded sensel over the threshold (> 7 sd)."""
+    return params.noise_add_kpa * 7.0 < spec.threshold_kpa
+
+
+def _noisy(v, params, rng):
+    """Multiplicative, then additive noise on the loaded sensels' values ``v`` (in this order)."""
+    if params.noise_mult_sd > 0:
+        v = v * (1.0 + params.noise_mult_sd * rng.standard_normal(v.shape))
+    if params.noise_add_kpa > 0:
+        v = v + params.noise_add_kpa * rng.standard_normal(v.shape)
+    return v
+
+
+def readout_sparse(n_frames, frame, cell, kpa, spec, params, gain, dead, rng):
+    """:func:`readout` of frames given by their loaded sensels only: ``(n_frames, rows, cols)`` levels.
+
+    ``frame``, ``cell`` (flat ``row * cols + col``) and ``kpa`` list the sensels
+    that carry load, in row-major order within each frame and frames in order:
+    the order of ``np.nonzero`` over the dense frames, so the noise is drawn
+    as :func:`readout` draws it and the levels are the same. Where the noise
+    is not sparse (:func:`noise_is_sparse`), the dense frames are built and read.
+    """
+    rows, cols = spec.shape
+    if not noise_is_sparse(spec, params):
+        dense = np.zeros((n_frames, rows * cols))
+        dense[frame, cell] = kpa
+        return readout(dense.reshape(n_frames, rows, cols), spec, params, gain, dead, rng)
+    y = kpa * gain.ravel()[cell]
+    on = y > LOAD_FLOOR_KPA
+    v = _noisy(y[on], params, rng)
+    v = np.where(dead.ravel()[cell[on]], 0.0, np.maximum(v, 0.0))
+    out = np.zeros((n_frames, rows * cols), dtype=np.uint8)
+    out[frame[on], cell[on]] = spec.to_levels(v)
+    return out.reshape(n_frames, rows, cols)
 
 
 def readout(kpa, spec, params, gain, dead, rng):
@@ -85,14 +123,9 @@ def readout(kpa, spec, params, gain, dead, rng):
     which is much faster.
     """
     y = kpa * gain
-    sparse = params.noise_add_kpa * 7.0 < spec.threshold_kpa
-    if sparse:
+    if noise_is_sparse(spec, params):
         on = np.nonzero(y > LOAD_FLOOR_KPA)
-        v = y[on]
-        if params.noise_mult_sd > 0:
-            v = v * (1.0 + params.noise_mult_sd * rng.standard_normal(v.shape))
-        if params.noise_add_kpa > 0:
-            v = v + params.noise_add_kpa * rng.standard_normal(v.shape)
+        v = _noisy(y[on], params, rng)
         y = np.zeros_like(y)
         y[on] = v
     else:
