@@ -233,17 +233,7 @@ def simulate_pad(motion: Motion, spec: PadSpec = PAPER_PAD, params: PadModelPara
         raise ValidationError(f"simulate_pad: engine must be one of {', '.join(_ENGINES)}, got {engine!r}")
     if not isinstance(motion, Motion):
         raise ValidationError(f"simulate_pad: expected a Motion, got {type(motion).__name__}")
-    ratio = motion.rate / spec.rate
-    r = int(round(ratio))
-    if r < 1 or abs(ratio - r) > 1e-6:
-        n = max(1, int(math.ceil(ratio - 1e-9)))
-        new_rate = n * spec.rate
-        warnings.warn(
-            f"simulate_pad: motion rate {motion.rate:g} Hz is not a multiple of the pad rate "
-            f"{spec.rate:g} Hz; resampling the motion to {new_rate:g} Hz ({n} frames per pad frame)",
-            UserWarning, stacklevel=2)
-        motion = motion.resample(new_rate)
-        r = n
+    motion, r = _on_pad_clock(motion, spec)
     T = motion.n_frames
     n_pad = T // r
     if n_pad < 1:
@@ -292,6 +282,21 @@ def simulate_pad(motion: Motion, spec: PadSpec = PAPER_PAD, params: PadModelPara
         body_mass=mass,
         params=params,
     )
+
+
+def _on_pad_clock(motion: Motion, spec: PadSpec) -> tuple[Motion, int]:
+    """The motion at a whole number ``r`` of frames per pad frame (resampled, with a warning, if not)."""
+    ratio = motion.rate / spec.rate
+    r = int(round(ratio))
+    if r < 1 or abs(ratio - r) > 1e-6:
+        n = max(1, int(math.ceil(ratio - 1e-9)))
+        new_rate = n * spec.rate
+        warnings.warn(
+            f"simulate_pad: motion rate {motion.rate:g} Hz is not a multiple of the pad rate "
+            f"{spec.rate:g} Hz; resampling the motion to {new_rate:g} Hz ({n} frames per pad frame)",
+            UserWarning, stacklevel=3)
+        return motion.resample(new_rate), n
+    return motion, r
 
 
 #: Pad frames rendered at once (bounds memory: ~P x 2 x 3 floats per instant).
