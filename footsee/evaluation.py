@@ -41,6 +41,8 @@ __all__ = [
     "is_correct",
     "classify_error",
     "score_session",
+    "attribute",
+    "decision_truth",
     "evaluate",
     "confusion_matrix",
 ]
@@ -129,6 +131,27 @@ class SessionScore:
         return self.n_correct / self.n if self.n else None
 
 
+def _actions(segments: Iterable[Segment]) -> list[Segment]:
+    return sorted((s for s in segments if not s.is_quiet), key=lambda s: (s.pad_start, s.pad_end))
+
+
+def attribute(frame: int, actions: Sequence[Segment], look_back: int = 6) -> int | None:
+    """Index into ``actions`` of the action a decision about pad ``frame`` belongs to (``None``: a false alarm).
+
+    Inside a segment: that action; else in the ``look_back`` frames before an
+    onset: the action starting there (the nearest onset); else none.
+
+    >>> acts = [Segment("kick/left/high", 50, 100, 10, 20), Segment("step/left/forward", 150, 200, 30, 40)]
+    >>> attribute(12, acts), attribute(26, acts), attribute(22, acts, look_back=6)
+    (0, 1, None)
+    """
+    for n, s in enumerate(actions):
+        if s.pad_start <= frame < s.pad_end:
+            return n
+    ahead = [n for n, s in enumerate(actions) if s.pad_start - look_back <= frame < s.pad_start]
+    return min(ahead, key=lambda n: actions[n].pad_start) if ahead else None
+
+
 def score_session(events: Iterable[Event], segments: Iterable[Segment], session: str = "",
                   look_back: int = 6) -> SessionScore:
     """Score one session's events against its labelled segments (pad clock).
@@ -144,20 +167,12 @@ def score_session(events: Iterable[Event], segments: Iterable[Segment], session:
     """
     if look_back < 0:
         raise ValidationError(f"look_back must be >= 0, got {look_back}")
-    actions = sorted((s for s in segments if not s.is_quiet), key=lambda s: (s.pad_start, s.pad_end))
+    actions = _actions(segments)
     decisions = sorted((e for e in events if e.kind in DECISION_KINDS), key=lambda e: e.frame)
     firsts: dict[int, Event] = {}
     false_alarms = []
     for e in decisions:
-        owner = None
-        for n, s in enumerate(actions):  # inside a segment: that action
-            if s.pad_start <= e.frame < s.pad_end:
-                owner = n
-                break
-        if owner is None:  # in the look-back before an onset: the action starting there
-            ahead = [n for n, s in enumerate(actions) if s.pad_start - look_back <= e.frame < s.pad_start]
-            if ahead:
-                owner = min(ahead, key=lambda n: actions[n].pad_start)
+        owner = attribute(e.frame, actions, look_back)
         if owner is None:
             false_alarms.append(e)
         elif owner not in firsts:
@@ -171,6 +186,41 @@ def score_session(events: Iterable[Event], segments: Iterable[Segment], session:
                                       None if e is None else e.frame, None if e is None else e.kind,
                                       err == "", err))
     return SessionScore(session, tuple(outcomes), tuple(false_alarms))
+
+
+def decision_truth(events: Sequence[Event], segments: Iterable[Segment], look_back: int = 6) -> list[dict]:
+    """The ground truth beside each event, as :func:`score_session` counts it.
+
+    One dict per event, in the order given: ``truth`` (the label of the
+    action the event is attributed to, else of the segment holding its frame,
+    ``""`` outside every segment), ``truth_start`` / ``truth_end`` (that
+    segment's pad frames, ``None`` outside), ``counted`` (the event is the
+    first decision of its action: the one the rate scores) and ``correct``
+    (for decisions: type, side and extent match ``truth``; ``None`` for the
+    events that are not decisions).
+    """
+    segs = list(segments)
+    actions = _actions(segs)
+    order = sorted(range(len(events)), key=lambda n: events[n].frame)  # score_session's order
+    first: dict[int, int] = {}
+    for n in order:
+        e = events[n]
+        if e.kind in DECISION_KINDS:
+            owner = attribute(e.frame, actions, look_back)
+            if owner is not None:
+                first.setdefault(owner, n)
+    counted = set(first.values())
+    out = []
+    for n, e in enumerate(events):
+        owner = attribute(e.frame, actions, look_back)
+        seg = actions[owner] if owner is not None else next(
+            (s for s in segs if s.pad_start <= e.frame < s.pad_end), None)
+        truth = "" if seg is None else seg.label
+        decision = e.kind in DECISION_KINDS
+        out.append({"truth": truth, "truth_start": None if seg is None else seg.pad_start,
+                    "truth_end": None if seg is None else seg.pad_end, "counted": n in counted,
+                    "correct": (owner is not None and is_correct(truth, e.label)) if decision else None})
+    return out
 
 
 def confusion_matrix(outcomes: Iterable[ActionOutcome]) -> pd.DataFrame:

@@ -521,27 +521,25 @@ def test_run_tables_and_motion(base_run, take):
 
 
 def test_cli_recognize_writes_bvh_and_log(tmp_path, db, take):
-    import argparse
-
     import pandas as pd
 
-    from footsee import cli_recognize
+    from footsee.cli import main
+    from footsee.cli.recognize import load_recording
     from footsee.io.bvh import read_bvh
     from footsee.io.padfile import save_pad_recording
 
     db_path = db.save(tmp_path / "db.fsdb")
     rec = save_pad_recording(take.pressure[:80], tmp_path / "session.npz")
-    parser = argparse.ArgumentParser(prog="footsee")
-    cli_recognize.add_parser(parser.add_subparsers(dest="command", required=True))
     out, log = tmp_path / "avatar.bvh", tmp_path / "decisions.csv"
-    args = parser.parse_args(["recognize", "--db", str(db_path), str(rec), "--out", str(out), "--log", str(log)])
-    assert args.func(args) == 0
+    assert main(["recognize", "--db", str(db_path), str(rec), "--out", str(out), "--log", str(log)]) == 0
     back = read_bvh(out)
     assert back.n_frames == 5 * 80 and back.rate == pytest.approx(60.0)
     table = pd.read_csv(log)
     assert list(table.columns[:4]) == ["frame", "decided_at", "kind", "label"]
-    # a database as the recording: its first take's pressure
-    np.testing.assert_array_equal(cli_recognize.load_recording(db_path).frames, take.pressure.frames)
+    # a database as the recording: its first take's pressure, with its labelled segments
+    pressure, segments = load_recording(db_path)
+    np.testing.assert_array_equal(pressure.frames, take.pressure.frames)
+    assert segments == take.segments
 
 
 def test_decisions_are_the_recognizers_own(db, model, take):

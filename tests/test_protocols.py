@@ -1,4 +1,4 @@
-"""The same-subject and cross-subject protocols and `footsee evaluate --mocap` (footsee.protocols, footsee.cli_evaluate).
+"""The same-subject and cross-subject protocols and `footsee evaluate --mocap` (footsee.protocols, footsee.cli.evaluate_mocap).
 
 Splits are checked on stand-in sessions (no data needed): same-subject never
 trains on the held-out recording (nor its mirror), cross-subject never on the
@@ -16,7 +16,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from footsee.cli_evaluate import add_mocap_arguments, run_mocap_evaluation, wants_mocap
+from footsee.cli import main
+from footsee.cli.evaluate_mocap import add_mocap_arguments, run_mocap_evaluation, wants_mocap
 from footsee.errors import ValidationError
 from footsee.labels import KINDS
 from footsee.protocols import FeatureTransform, cross_subject_splits, same_subject_splits
@@ -126,13 +127,12 @@ def test_arguments_join_an_existing_evaluate_parser():
 
 
 def test_bad_combinations_are_usage_errors(tmp_path, capsys):
-    args = _parser().parse_args(["--mocap", str(tmp_path), "--train-mocap", str(tmp_path)])
-    assert run_mocap_evaluation(args) == 2
-    args = _parser().parse_args(["--train-mocap", str(tmp_path)])
-    assert run_mocap_evaluation(args) == 2
-    args = _parser().parse_args(["--mocap", str(tmp_path / "missing")])
-    assert run_mocap_evaluation(args) == 2
-    assert "evaluate:" in capsys.readouterr().err
+    for argv in (["--mocap", str(tmp_path), "--train-mocap", str(tmp_path)], ["--train-mocap", str(tmp_path)],
+                 ["--mocap", str(tmp_path / "missing")]):
+        assert main(["evaluate", *argv]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("footsee evaluate: ") and err.count("\n") == 1 and "Traceback" not in err
+    assert "--mocap folder" in err and "no such folder" in err
 
 
 def _link_takes(src, dst, performer, patterns, per_class):

@@ -847,6 +847,6 @@ def write_bvh(motion: Motion | BvhTake, path: str | Path, *, rotation_orders=Non
     """
     text = format_bvh(motion, rotation_orders=rotation_orders, channels=channels, precision=precision,
                       scale=scale, translations=translations)
-    path = Path(path)
-    path.write_text(text, encoding="utf-8")
-    return path
+    from .atomic import write_text
+
+    return write_text(Path(path), text)

@@ -24,18 +24,13 @@ name                        dtype / shape              meaning
 ``spec_name``               str, ()                    the pad's label
 ==========================  =========================  ==========================================
 
-Saving is atomic (:func:`atomic_write`): the archive is written to a
-temporary file in the target folder, flushed to disk and moved over the
-target with ``os.replace``, so a crash or an error mid-write leaves either the
-old file or nothing, never half a file. Loading checks everything above and
+Saving is atomic (:func:`footsee.io.atomic.atomic_write`): a crash, a kill
+or an error mid-write leaves the old file or nothing, never half a file. Loading checks everything above and
 raises :class:`~footsee.errors.FormatError` naming the file and the problem.
 """
 
 from __future__ import annotations
 
-import contextlib
-import os
-import tempfile
 import zipfile
 from dataclasses import fields as dc_fields
 from pathlib import Path
@@ -44,8 +39,9 @@ import numpy as np
 
 from ..errors import FormatError, ValidationError
 from ..pressure import PadSpec, PressureSequence
+from .atomic import atomic_write
 
-__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_pad_recording", "load_pad_recording", "atomic_write"]
+__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_pad_recording", "load_pad_recording"]
 
 FORMAT_NAME = "footsee-pad"
 FORMAT_VERSION = 1
@@ -64,29 +60,6 @@ _SPEC_KEYS = {
     "name": "str",
 }
 assert set(_SPEC_KEYS) == {f.name for f in dc_fields(PadSpec)}, "padfile schema out of date with PadSpec"
-
-
-@contextlib.contextmanager
-def atomic_write(path):
-    """Open a binary file that replaces ``path`` only if the block completes.
-
-    Writes go to a temporary file in ``path``'s folder (same file system, so
-    ``os.replace`` is atomic); on success it is flushed, ``fsync``-ed and moved
-    over ``path``; on any exception it is deleted and the exception re-raised,
-    leaving ``path`` as it was (absent or the old contents).
-    """
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix="." + path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            yield fh
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
 
 
 def save_pad_recording(seq: PressureSequence, path) -> Path:

@@ -31,6 +31,7 @@ import numpy as np
 
 from ..errors import FormatError, ValidationError
 from ..pressure import PressureField
+from .atomic import atomic_write
 
 __all__ = [
     "TekscanHeader",
@@ -373,8 +374,6 @@ def write_tekscan(field: PressureField, path) -> Path:
         If the timestamps are not evenly spaced at ``1 / field.rate`` (the
         format has one frame period) or the unit is neither kPa nor unknown.
     """
-    from .padfile import atomic_write  # one atomic-write helper for all writers
-
     path = Path(path)
     if field.unit not in ("kPa", "unknown"):
         raise ValidationError(f"write_tekscan: unit must be 'kPa' or 'unknown', got {field.unit!r}")

@@ -17,24 +17,23 @@ is :meth:`footsee.evaluation.Evaluation.to_dict` (``overall``, ``by_kind``,
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 import time
 from pathlib import Path
 
-__all__ = ["add_mocap_arguments", "run_mocap_evaluation", "wants_mocap"]
+from .args import int_in
+
+__all__ = ["add_mocap_arguments", "run_mocap_evaluation", "wants_mocap", "recognizer_overrides"]
 
 
 def _has(parser: argparse.ArgumentParser, option: str) -> bool:
     return option in parser._option_string_actions  # noqa: SLF001 - argparse has no public query
 
 
-TEMPO_VARIANTS_HELP = ("database takes also as performed RATE times as fast (default 0.8 1.25; the option "
-                       "alone: the recorded takes only, as the paper)")
-
-
 def add_mocap_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Add the real-mocap options to an ``evaluate`` parser (options it already has are kept)."""
+    from .evaluate import TEMPO_VARIANTS_HELP
+    from .args import float_in
+
     g = parser.add_argument_group("real mocap (instead of --db/--sessions)")
     g.add_argument("--mocap", type=Path, default=None,
                    help="folder of real takes (HDM05 AMC+ASF, BVH); run --protocol on them")
@@ -49,19 +48,20 @@ def add_mocap_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentPar
                    help="feature transform before recognition: none (the paper's) or quiet "
                         "(per-user quiet-stance normalization), +coplog: compressed COP velocity; default none "
                         "same subject, quiet cross subject and train/test (footsee.protocols.default_transform)")
-    g.add_argument("--label-neighbours", type=int, default=None,
-                   help="score each label by the mean of its N nearest templates (default: 1 same subject, "
-                        "3 cross subject and train/test; footsee.protocols.default_params)")
+    g.add_argument("--label-neighbours", type=int_in("label_neighbours"), default=None,
+                   help="score each label by the mean of its N nearest templates, 1..100 (default: 1 same "
+                        "subject, 3 cross subject and train/test; footsee.protocols.default_params)")
     g.add_argument("--no-mirror", action="store_true", help="do not add mirrored takes for the missing side")
-    g.add_argument("--seed", type=int, default=0, help="seed of the composition and pad noise (default 0)")
-    g.add_argument("--workers", type=int, default=1, help="processes for building sessions (default 1)")
+    g.add_argument("--seed", type=int_in("seed"), default=0, help="seed of the composition and pad noise (default 0)")
+    g.add_argument("--workers", type=int_in("workers"), default=1,
+                   help="processes for building sessions, 1..64 (default 1)")
     if not _has(parser, "--json"):
         g.add_argument("--json", type=Path, default=None, help="write the results as JSON")
     if not _has(parser, "--matcher"):
         g.add_argument("--matcher", default=None, help="hat (default), dtw or frame")
     if not _has(parser, "--tempo-variants"):
-        g.add_argument("--tempo-variants", type=float, nargs="*", default=None, metavar="RATE",
-                       help=TEMPO_VARIANTS_HELP)
+        g.add_argument("--tempo-variants", type=float_in("tempo_variants"), nargs="*", default=None,
+                       metavar="RATE", help=TEMPO_VARIANTS_HELP)
     return parser
 
 
@@ -85,21 +85,35 @@ def wants_mocap(args: argparse.Namespace) -> bool:
 
 
 def _print(result) -> None:
-    import pandas as pd
+    from .evaluate import print_evaluation
 
-    ev = result.evaluation
-    with pd.option_context("display.width", 200, "display.max_columns", 60, "display.max_rows", 200):
-        print(ev.by_class().to_string())
-        print()
-        print(ev.by_kind().to_string())
-    rate = float("nan") if ev.rate is None else ev.rate
-    print(f"\n{result.protocol}, matcher {result.matcher}, transform {result.transform.name}: "
-          f"recognition rate {rate:.3f} ({ev.n_correct}/{ev.n} actions); false alarms: {ev.false_alarms}; "
+    print_evaluation(result.evaluation)
+    print(f"{result.protocol}, matcher {result.matcher}, transform {result.transform.name}; "
           f"{result.seconds:.1f} s")
 
 
+def _check_inputs(args: argparse.Namespace):
+    """The folders and files the arguments name, checked before any work (or a UsageError)."""
+    from .args import UsageError, input_dir, input_file, output_file
+
+    mocap = getattr(args, "mocap", None)
+    train_dir, test_dir = getattr(args, "train_mocap", None), getattr(args, "test_mocap", None)
+    if mocap is not None and (train_dir is not None or test_dir is not None):
+        raise UsageError("give either --mocap DIR or --train-mocap DIR --test-mocap DIR, not both")
+    if mocap is None and (train_dir is None or test_dir is None):
+        raise UsageError("--train-mocap and --test-mocap go together")
+    for option, folder in (("--mocap", mocap), ("--train-mocap", train_dir), ("--test-mocap", test_dir)):
+        if folder is not None:
+            input_dir(folder, f"{option} folder")
+    if getattr(args, "labels", None) is not None:
+        input_file(args.labels, "label rules")
+    if getattr(args, "json", None):
+        output_file(args.json, "--json")
+    return mocap, train_dir, test_dir
+
+
 def run_mocap_evaluation(args: argparse.Namespace) -> int:
-    """Run the evaluation the arguments ask for; returns the exit code (0 ok, 2 usage error).
+    """Run the evaluation the arguments ask for; returns 0, raises :class:`~footsee.cli.args.UsageError`.
 
     ``args`` needs ``mocap`` / ``protocol`` or ``train_mocap`` / ``test_mocap``,
     and may have ``labels``, ``transform``, ``no_mirror``, ``seed``,
@@ -109,56 +123,39 @@ def run_mocap_evaluation(args: argparse.Namespace) -> int:
     """
     from dataclasses import replace
 
-    from .errors import FootSeeError
-    from .protocols import default_params, prepare, run_protocol, train_test
-    from .synth.mocap_labels import load_label_rules
-    from .synth.real_sessions import load_real_takes
+    from ..protocols import default_params, prepare, run_protocol, train_test
+    from ..synth.mocap_labels import load_label_rules
+    from ..synth.real_sessions import load_real_takes
+    from .args import UsageError
+    from .evaluate import write_json
 
-    mocap = getattr(args, "mocap", None)
-    train_dir, test_dir = getattr(args, "train_mocap", None), getattr(args, "test_mocap", None)
-    if mocap is not None and (train_dir is not None or test_dir is not None):
-        print("evaluate: give either --mocap DIR or --train-mocap DIR --test-mocap DIR, not both", file=sys.stderr)
-        return 2
-    if mocap is None and (train_dir is None or test_dir is None):
-        print("evaluate: --train-mocap and --test-mocap go together", file=sys.stderr)
-        return 2
+    mocap, train_dir, test_dir = _check_inputs(args)
     matcher = getattr(args, "matcher", None) or "hat"
     protocol = "train-test" if mocap is None else (getattr(args, "protocol", None) or "same-subject")
-    try:
-        rparams = replace(default_params(protocol), matcher=matcher, **recognizer_overrides(args))
-        rules = load_label_rules(getattr(args, "labels", None))
-        mirror = not getattr(args, "no_mirror", False)
-        seed = int(getattr(args, "seed", 0) or 0)
-        workers = int(getattr(args, "workers", 1) or 1)
-        transform = getattr(args, "transform", None)  # None: the protocol's default
-        t0 = time.perf_counter()
-        if mocap is not None:
-            takes = load_real_takes(mocap, rules, mirror=mirror)
-            if not takes:
-                print(f"evaluate: no labelled takes below {mocap}", file=sys.stderr)
-                return 2
-            sessions = prepare(takes, seed=seed, workers=workers)
-            result = run_protocol(protocol, sessions, matcher, transform, rparams)
-        else:
-            train = load_real_takes(train_dir, rules, mirror=mirror)
-            test = load_real_takes(test_dir, rules, mirror=mirror)
-            if not train or not test:
-                print(f"evaluate: no labelled takes below {train_dir if not train else test_dir}", file=sys.stderr)
-                return 2
-            result = train_test(prepare(train, seed=seed, workers=workers),
-                                prepare(test, seed=seed, workers=workers), matcher, transform, rparams)
-    except FootSeeError as exc:
-        print(f"evaluate: {exc}", file=sys.stderr)
-        return 2
+    rparams = replace(default_params(protocol), matcher=matcher, **recognizer_overrides(args))
+    rules = load_label_rules(getattr(args, "labels", None))
+    mirror = not getattr(args, "no_mirror", False)
+    seed = int(getattr(args, "seed", 0) or 0)
+    workers = int(getattr(args, "workers", 1) or 1)
+    transform = getattr(args, "transform", None)  # None: the protocol's default
+    t0 = time.perf_counter()
+    if mocap is not None:
+        takes = load_real_takes(mocap, rules, mirror=mirror)
+        if not takes:
+            raise UsageError(f"no labelled takes below {mocap}")
+        result = run_protocol(protocol, prepare(takes, seed=seed, workers=workers), matcher, transform, rparams)
+    else:
+        train = load_real_takes(train_dir, rules, mirror=mirror)
+        test = load_real_takes(test_dir, rules, mirror=mirror)
+        if not train or not test:
+            raise UsageError(f"no labelled takes below {train_dir if not train else test_dir}")
+        result = train_test(prepare(train, seed=seed, workers=workers),
+                            prepare(test, seed=seed, workers=workers), matcher, transform, rparams)
     _print(result)
     out = result.to_dict()
     out["params"]["total_seconds"] = round(time.perf_counter() - t0, 3)
     out["params"]["mirror"] = mirror
     out["params"]["seed"] = seed
-    dest = getattr(args, "json", None)
-    if dest:
-        dest = Path(dest)
-        dest.parent.mkdir(parents=True, exist_ok=True)
-        dest.write_text(json.dumps(out, indent=2))
-        print(f"wrote {dest}")
+    if getattr(args, "json", None):
+        write_json(Path(args.json), out)
     return 0
