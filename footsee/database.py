@@ -6,35 +6,27 @@ covers motion frames ``[i*r, (i+1)*r)`` with ``r = motion rate / pad rate``),
 its labelled :class:`~footsee.labels.Segment` s and its performer. A
 :class:`Database` is many takes plus an index of their action occurrences.
 
-On disk a database is one ``.fsdb`` file: a compressed NPZ (zip) holding a
-JSON header (``format``, ``version``, skeletons, pad specs, takes, segments)
-and one array per take and field. Saving writes a temporary file in the same
-folder and renames it over the target, so a failed save leaves nothing
-half-written. Loading checks the format name and version.
+On disk a database is one ``.fsdb`` file (:mod:`footsee.io.fsdb`): a
+compressed NPZ (zip) holding a JSON header (``format``, ``version``,
+skeletons, pad specs, takes, segments) and one array per take and field,
+saved atomically and loaded with every field and array checked.
 """
 
 from __future__ import annotations
 
-import json
-import zipfile
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Iterator
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
-from .errors import FormatError, ValidationError
+from .errors import ValidationError
 from .labels import QUIET, Segment
 from .motion import Motion
 from .pressure import PadSpec, PressureSequence
-from .skeleton import FootGeometry, Site, Skeleton
 
-__all__ = ["Take", "Database", "FORMAT_NAME", "FORMAT_VERSION", "sync_ratio"]
-
-FORMAT_NAME = "footsee-database"
-FORMAT_VERSION = 1
-
+__all__ = ["Take", "Database", "sync_ratio", "save_database", "load_database", "covering_segments",
+           "quiet_frames_mask"]
 
 def sync_ratio(motion_rate: float, pad_rate: float) -> int:
     """Motion frames per pad frame; must be a whole number (5 for 60 Hz and 12 Hz)."""
@@ -186,100 +178,21 @@ class Database:
 
 
 # ----------------------------------------------------------------------------
-# serialization
-
-def _skeleton_to_json(sk: Skeleton) -> dict:
-    return {
-        "names": list(sk.names),
-        "parents": list(sk.parents),
-        "sites": [[s.name, s.joint, list(s.offset)] for s in sk.sites],
-        "roles": [list(r) for r in sk.roles],
-        "foot": None if sk.foot is None else asdict(sk.foot),
-        "name": sk.name,
-    }
-
-
-def _skeleton_from_json(d: dict, offsets: np.ndarray) -> Skeleton:
-    foot = None if d["foot"] is None else FootGeometry(**d["foot"])
-    sites = tuple(Site(n, int(j), tuple(float(v) for v in o)) for n, j, o in d["sites"])
-    roles = tuple((a, b) for a, b in d["roles"])
-    return Skeleton(tuple(d["names"]), tuple(d["parents"]), offsets, sites, roles, foot, d["name"])
-
-
-def _segment_to_json(s: Segment) -> list:
-    return [s.label, s.start, s.end, s.pad_start, s.pad_end, [list(kv) for kv in s.meta]]
-
-
-def _segment_from_json(v: list) -> Segment:
-    return Segment(v[0], int(v[1]), int(v[2]), int(v[3]), int(v[4]), tuple((k, x) for k, x in v[5]))
-
-
-def _jsonable_meta(meta: tuple) -> list:
-    return [[k, v] for k, v in meta]
+# persistence: the file format lives in footsee.io.fsdb
 
 
 def save_database(db: Database, path: str | Path) -> Path:
-    """Atomic save: temporary file in the target folder, then ``os.replace``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    header: dict = {"format": FORMAT_NAME, "version": FORMAT_VERSION, "name": db.name,
-                    "meta": _jsonable_meta(db.meta), "takes": []}
-    arrays: dict[str, np.ndarray] = {}
-    for i, t in enumerate(db.takes):
-        m, p = t.motion, t.pressure
-        header["takes"].append({
-            "name": t.name,
-            "performer": t.performer,
-            "meta": _jsonable_meta(t.meta),
-            "motion": {"rate": m.rate, "name": m.name, "performer": m.performer,
-                       "skeleton": _skeleton_to_json(m.skeleton)},
-            "spec": asdict(p.spec),
-            "segments": [_segment_to_json(s) for s in t.segments],
-        })
-        arrays[f"t{i}_quats"] = m.quats()
-        arrays[f"t{i}_root"] = np.asarray(m.root_positions)
-        arrays[f"t{i}_offsets"] = np.asarray(m.skeleton.offsets)
-        arrays[f"t{i}_frames"] = np.asarray(p.frames)
-        arrays[f"t{i}_timestamps"] = np.asarray(p.timestamps)
-    arrays["header"] = np.frombuffer(json.dumps(header).encode("utf-8"), dtype=np.uint8)
-    from .io.atomic import atomic_write
+    """Write ``db`` atomically to ``path``; see :func:`footsee.io.fsdb.save_database`."""
+    from .io.fsdb import save_database as save
 
-    with atomic_write(path) as fh:
-        np.savez_compressed(fh, **arrays)
-    return path
+    return save(db, path)
 
 
-def load_database(path: str | Path) -> Database:
-    """Load a database saved by :func:`save_database`; errors name the file and the problem."""
-    path = Path(path)
-    if not path.exists():
-        raise FormatError(path, None, "no such database file")
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            if "header" not in z.files:
-                raise FormatError(path, None, "not a footsee database (no header)")
-            header = json.loads(bytes(z["header"]).decode("utf-8"))
-            if header.get("format") != FORMAT_NAME:
-                raise FormatError(path, None, f"not a footsee database (format {header.get('format')!r})")
-            if header.get("version") != FORMAT_VERSION:
-                raise FormatError(path, None, f"database version {header.get('version')!r} is not supported "
-                                              f"(this footsee reads version {FORMAT_VERSION})")
-            takes = []
-            for i, th in enumerate(header["takes"]):
-                sk = _skeleton_from_json(th["motion"]["skeleton"], z[f"t{i}_offsets"])
-                motion = Motion(sk, Rotation(np.array(z[f"t{i}_quats"]), normalize=False), z[f"t{i}_root"],
-                                th["motion"]["rate"], name=th["motion"]["name"],
-                                performer=th["motion"]["performer"])
-                spec = PadSpec(**th["spec"])
-                pressure = PressureSequence(np.array(z[f"t{i}_frames"]), np.array(z[f"t{i}_timestamps"]), spec)
-                segs = tuple(_segment_from_json(v) for v in th["segments"])
-                takes.append(Take(th["name"], motion, pressure, segs, th["performer"],
-                                  tuple((k, v) for k, v in th["meta"])))
-    except FormatError:
-        raise
-    except (zipfile.BadZipFile, ValueError, KeyError, OSError, json.JSONDecodeError) as exc:
-        raise FormatError(path, None, f"corrupt database file: {exc}") from exc
-    return Database(tuple(takes), header.get("name", ""), tuple((k, v) for k, v in header.get("meta", [])))
+def load_database(path: str | Path, **kwargs) -> Database:
+    """Load a database file; see :func:`footsee.io.fsdb.load_database` (every problem a ``FormatError``)."""
+    from .io.fsdb import load_database as load
+
+    return load(path, **kwargs)
 
 
 def covering_segments(segments: Iterable[Segment], n_frames: int) -> bool:

@@ -73,6 +73,11 @@ class Motion:
         if not np.all(np.isfinite(q)):
             bad = int(np.flatnonzero(~np.all(np.isfinite(q), axis=(1, 2)))[0])
             raise ValidationError(f"Motion {self.name!r}: rotation of frame {bad} is not finite")
+        off_unit = np.abs(np.einsum("tjk,tjk->tj", q, q) - 1.0) > 2e-3  # |q| = 1 +- 1e-3
+        if off_unit.any():
+            t, j = (int(i) for i in np.argwhere(off_unit)[0])
+            raise ValidationError(f"Motion {self.name!r}: rotation of frame {t}, joint {j} is not a unit "
+                                  f"quaternion (norm {np.linalg.norm(q[t, j]):.6g})")
         if not (np.isfinite(self.rate) and self.rate > 0):
             raise ValidationError(f"Motion {self.name!r}: rate must be positive, got {self.rate!r}")
         root = root.copy()

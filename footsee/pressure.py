@@ -73,16 +73,28 @@ class PadSpec:
     name: str = "xsensor-central-80x64"
 
     def __post_init__(self) -> None:
+        for name in ("rows", "cols", "levels"):
+            v = getattr(self, name)
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
+                raise ValidationError(f"PadSpec: {name} must be an integer, got {v!r}")
+        for name in ("pitch", "rate", "saturation_kpa", "threshold_kpa", "x0", "z0"):
+            v = getattr(self, name)
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)) \
+                    or not np.isfinite(v):
+                raise ValidationError(f"PadSpec: {name} must be a finite number, got {v!r}")
         if int(self.rows) <= 0 or int(self.cols) <= 0:
             raise ValidationError(f"PadSpec: rows and cols must be positive, got {self.rows}x{self.cols}")
-        if not (np.isfinite(self.pitch) and self.pitch > 0):
+        if not self.pitch > 0:
             raise ValidationError(f"PadSpec: pitch must be a positive number of metres, got {self.pitch!r}")
-        if not (np.isfinite(self.rate) and self.rate > 0):
+        if not self.rate > 0:
             raise ValidationError(f"PadSpec: rate must be positive (Hz), got {self.rate!r}")
         if not (1 <= int(self.levels) <= 255):
             raise ValidationError(f"PadSpec: levels must be in 1..255 (one byte), got {self.levels!r}")
-        if not (self.saturation_kpa > 0 and self.threshold_kpa >= 0):
-            raise ValidationError("PadSpec: saturation_kpa must be > 0 and threshold_kpa >= 0")
+        if not (self.saturation_kpa > 0 and 0 <= self.threshold_kpa < self.saturation_kpa):
+            raise ValidationError("PadSpec: saturation_kpa must be > 0 and 0 <= threshold_kpa < saturation_kpa, "
+                                  f"got {self.saturation_kpa!r} and {self.threshold_kpa!r}")
+        if not isinstance(self.name, str):
+            raise ValidationError(f"PadSpec: name must be a string, got {type(self.name).__name__}")
 
     # -- geometry -----------------------------------------------------------
     @property

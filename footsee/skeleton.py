@@ -109,6 +109,13 @@ class FootGeometry:
     width: float
     ankle_height: float
 
+    def __post_init__(self) -> None:
+        for name in ("length", "width", "ankle_height"):
+            v = getattr(self, name)
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)) \
+                    or not (np.isfinite(v) and v > 0):
+                raise ValidationError(f"FootGeometry: {name} must be a positive number of metres, got {v!r}")
+
 
 @dataclass(frozen=True, eq=False)
 class Skeleton:
@@ -169,6 +176,10 @@ class Skeleton:
         for s in self.sites:
             if not (0 <= s.joint < J):
                 raise ValidationError(f"Skeleton: site {s.name} is on joint {s.joint}, which does not exist")
+            if len(s.offset) != 3 or not np.all(np.isfinite(np.asarray(s.offset, dtype=float))):
+                raise ValidationError(f"Skeleton: site {s.name} has offset {s.offset!r}, not 3 finite numbers")
+        if any(p != q for p, q in zip(self.parents, parents)):
+            raise ValidationError(f"Skeleton: parents must be whole numbers, got {tuple(self.parents)!r}")
         off = off.copy()
         off.setflags(write=False)
         object.__setattr__(self, "names", names)

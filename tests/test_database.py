@@ -67,7 +67,9 @@ def test_atomic_save_leaves_old_file_on_failure(tmp_path, monkeypatch):
     def boom(*a, **k):
         raise RuntimeError("disk full")
 
-    monkeypatch.setattr(np, "savez_compressed", boom)
+    import footsee.io.fsdb
+
+    monkeypatch.setattr(footsee.io.fsdb, "write_archive", boom)
     with pytest.raises(RuntimeError):
         Database((make_take("b"),)).save(p)
     assert p.read_bytes() == before
@@ -75,7 +77,7 @@ def test_atomic_save_leaves_old_file_on_failure(tmp_path, monkeypatch):
 
 
 def test_load_errors_name_the_file(tmp_path):
-    with pytest.raises(FormatError, match="no such database"):
+    with pytest.raises(FormatError, match="no such file"):
         load_database(tmp_path / "missing.fsdb")
     junk = tmp_path / "junk.fsdb"
     junk.write_bytes(b"not a zip at all")

@@ -473,7 +473,7 @@ def test_pad_npz_validation_errors(tmp_path):
     p.write_text("not a zip")
     with pytest.raises(FormatError, match="NPZ"):
         load_pad_recording(p)
-    with pytest.raises(FileNotFoundError):
+    with pytest.raises(FormatError, match="no such file"):
         load_pad_recording(tmp_path / "absent.npz")
 
 
@@ -490,11 +490,11 @@ def test_pad_save_is_atomic(tmp_path, monkeypatch):
     save_pad_recording(seq, target)
     before = target.read_bytes()
 
-    def broken(fh, **arrays):
+    def broken(fh, arrays, **kw):
         fh.write(b"PK\x03\x04 half an archive")
         raise OSError("disk full (simulated)")
 
-    monkeypatch.setattr(padfile.np, "savez_compressed", broken)
+    monkeypatch.setattr(padfile, "write_archive", broken)
     with pytest.raises(OSError, match="simulated"):
         save_pad_recording(_seq(seed=1), target)
     assert target.read_bytes() == before  # the old file is untouched

@@ -31,7 +31,6 @@ raises :class:`~footsee.errors.FormatError` naming the file and the problem.
 
 from __future__ import annotations
 
-import zipfile
 from dataclasses import fields as dc_fields
 from pathlib import Path
 
@@ -39,7 +38,10 @@ import numpy as np
 
 from ..errors import FormatError, ValidationError
 from ..pressure import PadSpec, PressureSequence
+from . import limits as L
 from .atomic import atomic_write
+from .fields import MAX_STRING
+from .npz import ArrayInfo, open_archive, read_array, write_archive
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_pad_recording", "load_pad_recording"]
 
@@ -66,31 +68,30 @@ def save_pad_recording(seq: PressureSequence, path) -> Path:
     """Save a pad recording in the format described in this module (version 1).
 
     The file is written at ``path`` exactly (no extension is added; the
-    convention is ``*.fspad.npz``). Atomic: see :func:`atomic_write`.
+    convention is ``*.fspad.npz``), atomically
+    (:func:`footsee.io.atomic.atomic_write`); the same recording gives the
+    same bytes.
     """
     if not isinstance(seq, PressureSequence):
         raise ValidationError(f"save_pad_recording: expected a PressureSequence, got {type(seq).__name__}")
     path = Path(path)
-    arrays = {
-        "format": np.array(FORMAT_NAME),
-        "version": np.array(FORMAT_VERSION, dtype=np.int64),
-        "frames": np.ascontiguousarray(seq.frames, dtype=np.uint8),
-        "timestamps": np.asarray(seq.timestamps, dtype=np.float64),
-    }
+    arrays = {"format": np.array(FORMAT_NAME), "version": np.array(FORMAT_VERSION, dtype=np.int64)}
     for name, kind in _SPEC_KEYS.items():
         v = getattr(seq.spec, name)
         arrays["spec_" + name] = np.array(
             str(v) if kind == "str" else v, dtype={"int": np.int64, "float": np.float64, "str": None}[kind]
         )
+    arrays["frames"] = np.ascontiguousarray(seq.frames, dtype=np.uint8)
+    arrays["timestamps"] = np.asarray(seq.timestamps, dtype=np.float64)
     with atomic_write(path) as fh:
-        np.savez_compressed(fh, **arrays)
+        write_archive(fh, arrays)
     return path
 
 
-def _scalar(path, data, key, kind):
-    if key not in data:
+def _scalar(zf, path, key: str, kind: str):
+    if key + ".npy" not in zf.namelist():
         raise FormatError(path, None, f"missing array {key!r} (not a footsee pad recording, or damaged)")
-    a = data[key]
+    a = read_array(zf, key, path, max_bytes=4 * MAX_STRING)
     if a.shape != ():
         raise FormatError(path, None, f"{key!r} must be a scalar, got shape {a.shape}")
     if kind == "str":
@@ -106,63 +107,87 @@ def _scalar(path, data, key, kind):
     return float(a)
 
 
+def _spec(zf, path) -> PadSpec:
+    """The stored :class:`PadSpec`, every field in its plausible range (:mod:`footsee.io.limits`)."""
+    kw = {name: _scalar(zf, path, "spec_" + name, kind) for name, kind in _SPEC_KEYS.items()}
+    for key in ("rows", "cols"):
+        if not 1 <= kw[key] <= L.MAX_GRID_SIDE:
+            raise FormatError(path, None, f"invalid pad spec: 'spec_{key}' = {kw[key]} is outside 1..{L.MAX_GRID_SIDE}")
+    if kw["rows"] * kw["cols"] > L.MAX_SENSELS:
+        raise FormatError(path, None, f"invalid pad spec: {kw['rows']} x {kw['cols']} sensels, more than {L.MAX_SENSELS:,}")
+    for key, (lo, hi), unit in (("pitch", L.PITCH, "m"), ("rate", L.PAD_RATE, "Hz"),
+                                ("saturation_kpa", L.SATURATION_KPA, "kPa"),
+                                ("threshold_kpa", (0.0, kw["saturation_kpa"]), "kPa"),
+                                ("x0", (-L.MAX_COORDINATE, L.MAX_COORDINATE), "m"),
+                                ("z0", (-L.MAX_COORDINATE, L.MAX_COORDINATE), "m")):
+        L.check_range(path, f"invalid pad spec: 'spec_{key}'", kw[key], lo, hi, unit)
+    if len(kw["name"]) > MAX_STRING:
+        raise FormatError(path, None, f"invalid pad spec: 'spec_name' is longer than {MAX_STRING} characters")
+    try:
+        return PadSpec(**kw)
+    except ValidationError as exc:
+        raise FormatError(path, None, f"invalid pad spec: {exc}") from None
+
+
+def _frames(zf, path, spec: PadSpec) -> np.ndarray:
+    def check(info: ArrayInfo) -> None:
+        if len(info.shape) != 3 or info.shape[1:] != spec.shape:
+            raise FormatError(path, None, f"frames must have shape (T, {spec.rows}, {spec.cols}) for the stored "
+                                          f"pad spec, got {info.shape}")
+        if info.dtype.kind not in "iuf":
+            raise FormatError(path, None, f"frames must be uint8, got dtype {info.dtype}")
+
+    frames = read_array(zf, "frames", path, check=check)
+    if frames.dtype != np.uint8:
+        try:  # name the first value that is no level
+            PressureSequence.from_array(frames, spec)
+        except ValidationError as exc:
+            raise FormatError(path, None, f"frames must be uint8 levels; {exc}") from None
+        raise FormatError(path, None, f"frames must be uint8, got dtype {frames.dtype}")
+    return frames
+
+
+def _timestamps(zf, path, n: int) -> np.ndarray:
+    def check(info: ArrayInfo) -> None:
+        if info.dtype.kind != "f":
+            raise FormatError(path, None, f"timestamps must be floating point seconds, got dtype {info.dtype}")
+        if info.shape != (n,):
+            raise FormatError(path, None, f"timestamps must have shape ({n},) for {n} frames, got {info.shape}")
+
+    ts = read_array(zf, "timestamps", path, check=check).astype(np.float64)
+    L.check_finite_array(path, "timestamps", ts, 1e9, "s")
+    return ts
+
+
 def load_pad_recording(path) -> PressureSequence:
     """Load a pad recording saved by :func:`save_pad_recording`.
 
     Raises
     ------
-    FileNotFoundError
-        If ``path`` does not exist.
     FormatError
-        Naming the file and the problem: not an NPZ archive, another format
-        name, a version newer than :data:`FORMAT_VERSION`, a missing array,
-        frames that are not ``uint8`` (the message names the first NaN,
-        negative, non-integer or > 255 value if there is one) or not
-        ``(T, rows, cols)`` of the stored spec, levels above the spec's top
-        level, timestamps of the wrong length, not finite or going back, an
-        invalid spec.
+        Naming the file and the problem: missing, a folder, empty, not an NPZ
+        archive, another format name, a version newer than
+        :data:`FORMAT_VERSION`, a missing or damaged array, a pad spec field
+        outside its plausible range (:mod:`footsee.io.limits`), frames that
+        are not ``uint8`` (the message names the first NaN, negative,
+        non-integer or > 255 value if there is one) or not ``(T, rows, cols)``
+        of the stored spec, levels above the spec's top level, timestamps of
+        the wrong length, not finite or going back. Array sizes are checked
+        before anything is decompressed.
     """
     path = Path(path)
+    with open_archive(path, "a footsee pad recording (NPZ)") as zf:
+        name = _scalar(zf, path, "format", "str")
+        if name != FORMAT_NAME:
+            raise FormatError(path, None, f"format is {name[:40]!r}, expected {FORMAT_NAME!r}")
+        version = _scalar(zf, path, "version", "int")
+        if version < 1 or version > FORMAT_VERSION:
+            raise FormatError(path, None, f"format version {version} is not supported "
+                                          f"(this reader reads 1..{FORMAT_VERSION})")
+        spec = _spec(zf, path)
+        frames = _frames(zf, path, spec)
+        ts = _timestamps(zf, path, frames.shape[0])
     try:
-        npz = np.load(path, allow_pickle=False)
-    except FileNotFoundError:
-        raise
-    except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
-        raise FormatError(path, None, f"not a readable NPZ archive ({exc})") from None
-    if not isinstance(npz, np.lib.npyio.NpzFile):
-        raise FormatError(path, None, "not an NPZ archive (a single .npy array)")
-    with npz:
-        try:
-            data = {k: npz[k] for k in npz.files}
-        except (ValueError, zipfile.BadZipFile, OSError, EOFError) as exc:
-            raise FormatError(path, None, f"damaged archive member ({exc})") from None
-    name = _scalar(path, data, "format", "str")
-    if name != FORMAT_NAME:
-        raise FormatError(path, None, f"format is {name!r}, expected {FORMAT_NAME!r}")
-    version = _scalar(path, data, "version", "int")
-    if version < 1 or version > FORMAT_VERSION:
-        raise FormatError(path, None, f"format version {version} is not supported (this reader reads 1..{FORMAT_VERSION})")
-    kw = {name: _scalar(path, data, "spec_" + name, kind) for name, kind in _SPEC_KEYS.items()}
-    try:
-        spec = PadSpec(**kw)
-    except ValidationError as exc:
-        raise FormatError(path, None, f"invalid pad spec: {exc}") from None
-    for key in ("frames", "timestamps"):
-        if key not in data:
-            raise FormatError(path, None, f"missing array {key!r}")
-    frames = data["frames"]
-    ts = data["timestamps"]
-    if frames.ndim != 3 or frames.shape[1:] != spec.shape:
-        raise FormatError(path, None, f"frames must have shape (T, {spec.rows}, {spec.cols}) for the stored pad spec, got {frames.shape}")
-    if frames.dtype != np.uint8:
-        try:
-            PressureSequence.from_array(frames, spec)
-        except ValidationError as exc:
-            raise FormatError(path, None, f"frames must be uint8 levels; {exc}") from None
-        raise FormatError(path, None, f"frames must be uint8, got dtype {frames.dtype}")
-    if ts.dtype.kind != "f":
-        raise FormatError(path, None, f"timestamps must be floating point seconds, got dtype {ts.dtype}")
-    try:
-        return PressureSequence(frames.copy(), ts.astype(np.float64), spec)
+        return PressureSequence(frames, ts, spec)
     except ValidationError as exc:
         raise FormatError(path, None, str(exc)) from None
