@@ -284,7 +284,10 @@ BAD_CASES = {
     "missing MOTION": (_edit(T, line_of(T, "MOTION"), None), line_of(T, "MOTION"), "missing MOTION"),
     "bad frame count": (T.replace("Frames: 3", "Frames: three"), line_of(T, "Frames:"), "not an integer"),
     "zero frame time": (T.replace("Frame Time: 0.0333333", "Frame Time: 0"), line_of(T, "Frame Time"),
-                        "positive"),
+                        "outside the plausible range 0.0001..10 s"),
+    "tiny frame time": (T.replace("Frame Time: 0.0333333", "Frame Time: 1e-300"), line_of(T, "Frame Time"),
+                        "frame time 1e-300 s is outside the plausible range"),
+    "huge frame count": (T.replace("Frames: 3", "Frames: 99999999999"), line_of(T, "Frames:"), "1..10,000,000"),
     "duplicate joint": (T.replace("JOINT Leg", "JOINT Spine"), line_of(T, "JOINT Leg"), "duplicate joint"),
     "empty": ("", 1, "missing HIERARCHY"),
 }
