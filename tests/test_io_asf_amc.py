@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from footsee.errors import FormatError
-from footsee.io import asf_amc
+from footsee.io.asf_amc import amc as asf_amc  # the AMC parsers (fast and line by line)
 from footsee.io.asf_amc import AsfSkeleton, read_amc, read_asf, read_asf_amc
 from footsee.io.loader import find_takes, load_takes
 
@@ -286,10 +286,10 @@ def test_no_frames(files, tmp_path):
 
 
 def test_missing_files(tmp_path, files):
-    with pytest.raises(FormatError, match="file not found") as ei:
+    with pytest.raises(FormatError, match="no such file") as ei:
         read_asf(tmp_path / "nope.asf")
     assert ei.value.path.endswith("nope.asf") and ei.value.line is None
-    with pytest.raises(FormatError, match="file not found"):
+    with pytest.raises(FormatError, match="no such file"):
         read_amc(tmp_path / "nope.amc", read_asf(files[0]))
 
 
@@ -311,7 +311,9 @@ ASF_CASES = [
     ("zero direction", lambda t: t.replace("direction 0 2 0", "direction 0 0 0"), r"zero direction", "begin\n     id 4"),
     ("bad axis", lambda t: t.replace("axis 0 90 0  XYZ", "axis 0 90 0  XYQ"), r"axis", "axis 0 90 0  XYQ"),
     ("unknown keyword", lambda t: t.replace("id 2", "colour red"), r"unknown bone keyword 'colour'", "colour red"),
-    ("bad units", lambda t: t.replace("length 0.45", "length -1"), r"must be positive", "length -1"),
+    ("bad units", lambda t: t.replace("length 0.45", "length -1"), r"outside the plausible range", "length -1"),
+    ("huge direction", lambda t: t.replace("direction 0 2 0", "direction 0 1e308 0", 1), r"beyond the plausible",
+     "direction 0 1e308 0"),
     ("bone named root", lambda t: t.replace("name back", "name root"), r"may not be called 'root'", "name root"),
 ]
 
