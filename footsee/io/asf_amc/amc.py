@@ -22,7 +22,7 @@ from ...errors import FormatError, ValidationError
 from ...motion import Motion
 from .. import limits as L
 from ..source import read_bytes
-from .asf import AsfSkeleton, axis_rotation
+from .asf import AsfSkeleton, axis_rotation, number
 
 __all__ = ["read_amc"]
 
@@ -182,16 +182,7 @@ def _parse_slow(raw: bytes, skeleton: AsfSkeleton, path):
         n = counts[head]
         if len(toks) - 1 != n:
             raise FormatError(path, ln, f"joint {name!r} needs {n} values, got {len(toks) - 1}")
-        vals = []
-        for t in toks[1:]:
-            try:
-                v = float(t)
-            except ValueError:
-                raise FormatError(path, ln, f"joint {name!r}: {t.decode('latin-1')!r} is not a number") from None
-            if not np.isfinite(v):
-                raise FormatError(path, ln, f"joint {name!r}: value {t.decode('latin-1')!r} is not finite")
-            vals.append(v)
-        cur[head] = vals
+        cur[head] = [number(path, ln, t.decode("latin-1"), f"joint {name!r}") for t in toks[1:]]
     if cur is None:
         raise FormatError(path, len(lines), "no frames")
     close(cur, cur_line)
