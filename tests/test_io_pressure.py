@@ -202,8 +202,8 @@ def test_tekscan_too_many_rows(tmp_path):
     assert e.line == 17 and "more than 2 rows" in e.message
 
 
-@pytest.mark.parametrize("bad, word", [("0,x,7.5", "'x' is not a number"), ("0,-3,7.5", "must be finite and >= 0"),
-                                       ("0,nan,7.5", "finite")])
+@pytest.mark.parametrize("bad, word", [("0,x,7.5", "'x' is not a number"), ("0,-3,7.5", "must be finite, >= 0"),
+                                       ("0,nan,7.5", "finite"), ("0,1e6,7.5", "at most 100000")])
 def test_tekscan_bad_value(tmp_path, bad, word):
     e = _error(tmp_path, _replace(19, bad))
     assert e.line == 19 and word in e.message and "column 2" in e.message

@@ -41,6 +41,7 @@ import numpy as np
 
 from ..errors import FootSeeError, FormatError, ValidationError
 from ..pressure import PressureField
+from . import limits as L
 
 __all__ = [
     "SPEEDPP2DS_PITCH",
@@ -112,6 +113,32 @@ def speedpp2ds_trials(subject: int) -> list[dict]:
     return out
 
 
+def _read_node(tables, path: Path, node: str) -> np.ndarray:
+    """Node ``node`` of the HDF5 file as a checked ``(rows, cols, time)`` array of finite levels >= 0."""
+    if not path.is_file():
+        raise FormatError(path, None, "no such file (is jiku-data installed completely?)")
+    try:
+        with tables.open_file(str(path), mode="r") as h5:
+            try:
+                leaf = h5.get_node(node)
+            except tables.NoSuchNodeError:
+                raise FormatError(path, None, f"no node {node}") from None
+            shape, dtype = tuple(getattr(leaf, "shape", ())), getattr(leaf, "dtype", None)
+            if len(shape) != 3 or dtype is None or dtype.kind not in "iuf" or \
+                    int(np.prod(shape, dtype=object)) * dtype.itemsize > L.MAX_ARRAY_BYTES:
+                raise FormatError(path, None, f"{node}: expected a numeric (rows, cols, time) array of at most "
+                                              f"{L.MAX_ARRAY_BYTES:,} bytes, got {dtype} {shape}")
+            arr = np.asarray(leaf.read())
+    except FormatError:
+        raise
+    except (OSError, tables.HDF5ExtError, tables.exceptions.NodeError) as exc:
+        raise FormatError(path, None, f"unreadable HDF5 file ({exc})") from None
+    finite = np.isfinite(arr) if arr.dtype.kind == "f" else np.ones(arr.shape, dtype=bool)
+    if not finite.all() or (arr < 0).any():
+        raise FormatError(path, None, f"{node}: values must be finite and >= 0")
+    return arr
+
+
 def _check_subject(subject) -> None:
     if not (isinstance(subject, (int, np.integer)) and 0 <= int(subject) < N_SUBJECTS):
         raise ValidationError(f"SpeedPP2DS subject must be an integer 0..{N_SUBJECTS - 1}, got {subject!r}")
@@ -158,14 +185,7 @@ def read_speedpp2ds(subject: int, trial: int, pitch: float = SPEEDPP2DS_PITCH, *
 
     path = speedpp2ds_dir() / "data_y" / f"subj{int(subject):03d}.h5"
     node = f"/img{int(trial):03d}"
-    with tables.open_file(str(path), mode="r") as h5:
-        try:
-            arr = h5.get_node(node).read()
-        except tables.NoSuchNodeError:
-            raise FormatError(path, None, f"no node {node}") from None
-    arr = np.asarray(arr)
-    if arr.ndim != 3 or arr.dtype.kind not in "iuf":
-        raise FormatError(path, None, f"{node}: expected a numeric (rows, cols, time) array, got {arr.dtype} {arr.shape}")
+    arr = _read_node(tables, path, node)
     y = np.moveaxis(arr, -1, 0).astype(float)  # (T, rows, cols)
     if unpad:
         loaded = np.flatnonzero(y.reshape(y.shape[0], -1).any(axis=1))

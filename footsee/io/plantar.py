@@ -29,9 +29,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import FormatError
+from ..errors import FormatError, ValidationError
 from ..paths import shared_path
 from ..pressure import PressureField
+from . import limits as L
+from .source import read_text
 
 __all__ = ["MUN104_SHAPE", "MUN104_PITCH", "read_mun104", "mun104_path"]
 
@@ -74,33 +76,14 @@ def read_mun104(path, pitch: float = MUN104_PITCH, *, as_stored: bool = False,
     Raises
     ------
     FormatError
-        With file and line for a non-numeric or negative value, rows of
-        different lengths, or a grid other than ``expected_shape``.
+        With file and line for a missing file, a non-numeric, negative or
+        implausible value (above 100,000), rows of different lengths, or a
+        grid other than ``expected_shape`` (at most 4,096 x 4,096).
     """
     path = Path(path)
-    rows: list[list[float]] = []
-    width = None
-    first_line = None
-    for i, line in enumerate(path.read_text(encoding="utf-8-sig").splitlines()):
-        s = line.strip()
-        if not s:
-            continue
-        toks = [t.strip() for t in s.split(",")]
-        try:
-            vals = [float(t) for t in toks]
-        except ValueError:
-            bad = next(t for t in toks if not _is_float(t))
-            raise FormatError(path, i + 1, f"{bad!r} is not a number") from None
-        if any(not np.isfinite(v) or v < 0 for v in vals):
-            j = next(k for k, v in enumerate(vals) if not np.isfinite(v) or v < 0)
-            raise FormatError(path, i + 1, f"column {j + 1}: {toks[j]!r} is not a finite pressure >= 0")
-        if width is None:
-            width, first_line = len(vals), i + 1
-        elif len(vals) != width:
-            raise FormatError(path, i + 1, f"row has {len(vals)} values, line {first_line} had {width}")
-        rows.append(vals)
-    if not rows:
-        raise FormatError(path, None, "no data")
+    if not (np.isfinite(pitch) and L.PITCH[0] <= pitch <= L.PITCH[1]):
+        raise ValidationError(f"read_mun104: pitch must be {L.PITCH[0]:g}..{L.PITCH[1]:g} m, got {pitch!r}")
+    rows = _rows(path, read_text(path).splitlines())
     grid = np.asarray(rows, dtype=float)
     if expected_shape is not None and grid.shape != tuple(expected_shape):
         raise FormatError(path, None, f"expected a {expected_shape[0]} x {expected_shape[1]} grid, got {grid.shape[0]} x {grid.shape[1]}")
@@ -116,6 +99,43 @@ def read_mun104(path, pitch: float = MUN104_PITCH, *, as_stored: bool = False,
         "quantity": "mean peak pressure (unit not stated)",
     }
     return PressureField(grid[None], float(pitch), float(pitch), 1.0, unit="unknown", source=path.name, meta=meta)
+
+
+def _values(path, lineno: int, s: str) -> list[float]:
+    toks = [t.strip() for t in s.split(",")]
+    if len(toks) > L.MAX_GRID_SIDE:
+        raise FormatError(path, lineno, f"row has {len(toks)} values, more than {L.MAX_GRID_SIDE}")
+    try:
+        vals = [float(t) for t in toks]
+    except ValueError:
+        bad = next(t for t in toks if not _is_float(t))
+        raise FormatError(path, lineno, f"{bad[:40]!r} is not a number") from None
+    for j, v in enumerate(vals):
+        if not (np.isfinite(v) and 0 <= v <= L.MAX_KPA):
+            raise FormatError(path, lineno, f"column {j + 1}: {toks[j][:40]!r} is not a finite pressure in "
+                                            f"0..{L.MAX_KPA:g}")
+    return vals
+
+
+def _rows(path, lines: list[str]) -> list[list[float]]:
+    """The grid's rows, all of one width; errors name the line."""
+    rows: list[list[float]] = []
+    width = first_line = None
+    for i, line in enumerate(lines):
+        s = line.strip()
+        if not s:
+            continue
+        vals = _values(path, i + 1, s)
+        if width is None:
+            width, first_line = len(vals), i + 1
+        elif len(vals) != width:
+            raise FormatError(path, i + 1, f"row has {len(vals)} values, line {first_line} had {width}")
+        if len(rows) >= L.MAX_GRID_SIDE:
+            raise FormatError(path, i + 1, f"more than {L.MAX_GRID_SIDE} rows")
+        rows.append(vals)
+    if not rows:
+        raise FormatError(path, None, "no data")
+    return rows
 
 
 def _is_float(t: str) -> bool:
