@@ -73,6 +73,6 @@ def loads(data: bytes, path, what: str = "JSON header", max_bytes: int = MAX_HEA
     except UnicodeDecodeError as exc:
         raise FormatError(path, None, f"{what} is not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except json.JSONDecodeError as exc:
-        raise FormatError(path, None, f"{what} is not valid JSON ({exc.msg} at character {exc.pos})") from None
+        raise FormatError(path, exc.lineno, f"{what} is not valid JSON ({exc.msg}, column {exc.colno})") from None
     except (ValueError, RecursionError) as exc:
         raise FormatError(path, None, f"{what} is not valid JSON ({exc})") from None

@@ -9,7 +9,6 @@ mirror image. Loading the rules registers their classes in
 
 from __future__ import annotations
 
-import json
 import re
 from dataclasses import dataclass
 from importlib import resources
@@ -38,24 +37,26 @@ class LabelRule:
 
 def load_label_rules(path: str | Path | None = None) -> tuple[LabelRule, ...]:
     """Read and check the label rules; register every class they name."""
+    from ..io.safejson import loads
+    from ..io.source import read_bytes
+
     if path is None:
-        text = resources.files("footsee.resources").joinpath(DEFAULT_RULES_NAME).read_text("utf-8")
+        raw = resources.files("footsee.resources").joinpath(DEFAULT_RULES_NAME).read_bytes()
         where = DEFAULT_RULES_NAME
     else:
         where = str(path)
-        try:
-            text = Path(path).read_text("utf-8")
-        except OSError as exc:
-            raise FormatError(path, None, f"cannot read label rules: {exc}") from exc
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise FormatError(where, exc.lineno, f"not valid JSON: {exc.msg}") from exc
-    if doc.get("format") != "footsee-mocap-labels" or doc.get("version") != 1:
+        raw = read_bytes(path, max_bytes=2**24)
+    doc = loads(raw, where, "label rules")
+    if not isinstance(doc, dict) or doc.get("format") != "footsee-mocap-labels" or doc.get("version") != 1:
         raise FormatError(where, None, "not a footsee-mocap-labels file of version 1")
     rules = []
+    if not isinstance(doc.get("rules", []), list):
+        raise FormatError(where, None, "'rules' must be a list")
     for n, r in enumerate(doc.get("rules", [])):
         try:
+            if not isinstance(r, dict) or not all(isinstance(r.get(k, ""), str) for k in
+                                                  ("source", "pattern", "label", "kind", "mirror", "reason")):
+                raise ValueError("a rule is an object of strings")
             rule = LabelRule(r["source"], r["pattern"], r["label"], r["kind"], r.get("mirror", r["label"]),
                              r.get("reason", ""))
             re.compile(rule.pattern)
