@@ -81,25 +81,23 @@ def no_work(monkeypatch):
     monkeypatch.setattr("footsee.demo.run_demo", forbidden)
 
 
+def _writable(folder: Path) -> bool:
+    try:
+        fd, p = tempfile.mkstemp(dir=folder)
+    except OSError:
+        return False
+    os.close(fd)
+    os.unlink(p)
+    return True
+
+
 def _not_writable_folder(tmp_path) -> Path | None:
-    """A folder this process cannot create files in (chmod for a normal user; root writes anywhere)."""
+    """A folder this process cannot create files in (chmod for a normal user; root writes anywhere,
+    but not on a read-only file system)."""
     ro = tmp_path / "read-only"
     ro.mkdir()
     ro.chmod(0o500)
-    try:
-        fd, p = tempfile.mkstemp(dir=ro)
-    except OSError:
-        return ro
-    os.close(fd)
-    os.unlink(p)
-    for candidate in (Path("/sys"), Path("/proc")):  # read-only file systems, even for root
-        try:
-            fd, p = tempfile.mkstemp(dir=candidate)
-        except OSError:
-            return candidate
-        os.close(fd)
-        os.unlink(p)
-    return None
+    return next((f for f in (ro, Path("/sys"), Path("/proc")) if f.is_dir() and not _writable(f)), None)
 
 
 def test_help_lists_the_commands_that_exist_in_plain_text(capsys):
