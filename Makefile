@@ -13,7 +13,7 @@ export MPLBACKEND ?= Agg
 SYSDEPS := libegl1 libegl-mesa0 libgl1 libglx-mesa0 libgl1-mesa-dri libxrender1 libxt6
 PYTEST_WORKERS ?= 2
 
-.PHONY: help setup sysdeps demo test test-fast lab figures figures-real bench clean
+.PHONY: help setup sysdeps demo test test-fast fuzz lab figures figures-real bench clean
 
 help:
 	@echo "make demo    - set up .venv, build the default data, run the full demo"
@@ -21,6 +21,7 @@ help:
 	@echo "make figures - regenerate figures/"
 	@echo "make figures-real - regenerate the tables on the shared real data (~10 min)"
 	@echo "make bench   - print the benchmark figures"
+	@echo "make fuzz    - the long fuzz run of every reader and the kill-safe saves (~30 min)"
 	@echo "make lab     - open the notebooks in JupyterLab"
 
 $(STAMP): pyproject.toml
@@ -52,6 +53,16 @@ test: setup
 
 test-fast: setup
 	$(PY) -m pytest -n $(PYTEST_WORKERS) tests -m "not slow"
+
+# The long robustness run: FUZZ_EXAMPLES mutated inputs per reader, FUZZ_KILLS killed saves; prints the counts.
+FUZZ_EXAMPLES ?= 10000
+FUZZ_KILLS ?= 35
+FUZZ_REPORT ?= out/fuzz_report.jsonl
+fuzz: setup
+	@mkdir -p $(dir $(FUZZ_REPORT)) && rm -f $(FUZZ_REPORT)
+	FOOTSEE_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) FOOTSEE_KILLS=$(FUZZ_KILLS) FOOTSEE_FUZZ_REPORT=$(abspath $(FUZZ_REPORT)) \
+	  $(PY) -m pytest -n $(PYTEST_WORKERS) -p no:cacheprovider -q tests/test_fuzz.py tests/test_kill_save.py; \
+	  status=$$?; $(PY) tests/fuzz_report.py $(FUZZ_REPORT) || status=1; exit $$status
 
 figures: setup
 	$(PY) -m experiments.make_figures

@@ -86,14 +86,19 @@ def _layout(channels: list[tuple[str, ...]]):
     return (pj, pa, pc), groups
 
 
-def _check_values(data: np.ndarray, pos_cols: list[int], scale: float, lines, first: int, path) -> None:
-    """Positions within +-1,000 m and angles within +-100,000 degrees, else the line and channel."""
+def _check_values(data: np.ndarray, h: Hierarchy, pos: tuple, scale: float, lines, first: int, path) -> None:
+    """Angles within +-100,000 degrees; positions within +-1,000 m for the root (and a child it may fold),
+    +-10 m for other joints (a translation relative to the parent); else the line and channel."""
+    pj, _, pc = pos
+    root_children = [j for j in range(1, len(h.names)) if h.parents[j] == 0]
+    foldable = root_children[0] if len(root_children) == 1 and not any(j == 0 for j, _ in h.ends) else 0
     bound = np.full(data.shape[1], L.MAX_ANGLE_DEG)
-    bound[pos_cols] = L.MAX_COORDINATE / scale
+    for j, c in zip(pj, pc):
+        bound[c] = (L.MAX_COORDINATE if j in (0, foldable) else L.MAX_OFFSET) / scale
     bad = np.abs(data) > bound
     if bad.any():
         r, c = (int(i) for i in np.argwhere(bad)[0])
-        what = f"{L.MAX_COORDINATE:g} m" if c in pos_cols else f"{L.MAX_ANGLE_DEG:g} degrees"
+        what = f"{bound[c] * scale:g} m" if c in pc else f"{L.MAX_ANGLE_DEG:g} degrees"
         raise FormatError(path, frame_line(lines, first, r), f"value {data[r, c]:g} (channel {c + 1}) is beyond "
                                                              f"the plausible +-{what}")
 
@@ -183,7 +188,7 @@ def parse_bvh(text: str, *, path: str | Path | None = None, name: str | None = N
     n_frames, rate, first, frames_line = parse_motion_header(lines, tk.nums[-1], path)  # after MOTION's line
     data = parse_frames(lines, first, n_frames, sum(len(c) for c in h.channels), frames_line, path)
     (pj, pa, pc), groups = _layout(h.channels)
-    _check_values(data, pc, scale, lines, first, path)
+    _check_values(data, h, (pj, pa, pc), scale, lines, first, path)
     offsets = _offsets(h, scale, path)
     T, J = n_frames, len(h.names)
     trans = np.broadcast_to(offsets, (T, J, 3)).copy()  # the OFFSETs, position channels replacing components
@@ -197,6 +202,7 @@ def parse_bvh(text: str, *, path: str | Path | None = None, name: str | None = N
         quats[:, js] = Rotation.from_euler(order, data[:, np.asarray(cols)], degrees=True).as_quat()
     root_file = trans[:, 0].copy()
     root, sk_offsets, translations, folded = _fold(h, trans, offsets, quats, has_pos, translation_tol)
+    L.check_finite_array(path, "the root trajectory (with the folded joint)", root, L.MAX_COORDINATE, "m")
     if name is None:
         name = Path(path).stem if path is not None else ""
     try:
