@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 import fuzz_harness as H
+from test_io_asf_amc import AMC, ASF
 from footsee.database import Database, Take, load_database
 from footsee.io.asf_amc import read_amc, read_asf
 from footsee.io.bvh import read_bvh_take, write_bvh
@@ -35,42 +36,7 @@ from footsee.skeleton import common_skeleton
 SETTINGS = settings(max_examples=H.EXAMPLES, deadline=None, database=None, derandomize=H.EXAMPLES <= 200,
                     suppress_health_check=list(HealthCheck))
 
-ASF_TEXT = """:version 1.10
-:name tiny
-:units
-  mass 1.0
-  length 0.45
-  angle deg
-:root
-   order TX TY TZ RX RY RZ
-   axis XYZ
-   position 0 0 0
-   orientation 0 0 0
-:bonedata
-  begin
-     id 1
-     name lfemur
-     direction 0 -1 0
-     length 7.0
-     axis 0 0 20 XYZ
-    dof rx ry rz
-  end
-  begin
-     id 2
-     name ltibia
-     direction 0 -1 0
-     length 7.5
-     axis 0 0 20 XYZ
-    dof rx
-  end
-:hierarchy
-  begin
-    root lfemur
-    lfemur ltibia
-  end
-"""
-AMC_TEXT = ":FULLY-SPECIFIED\n:DEGREES\n" + "".join(
-    f"{n}\nroot 1 17 -4 {n} 2 3\nlfemur 10 -2 {n}\nltibia {20 + n}\n" for n in range(1, 5))
+ASF_TEXT, AMC_TEXT = ASF, AMC  # the small hand-written pair of the ASF/AMC reader's tests
 
 
 def _real(sub: str, pattern: str, n: int) -> list:
@@ -119,7 +85,7 @@ def seeds(tmp_path_factory) -> dict:
     out = {k: [] for k in ("bvh", "asf", "amc", "tekscan", "mun104", "padfile", "fsdb")}
     out["bvh"] += [_cut_bvh(p.read_text()).encode() for p in _real("mocap/bandai", "*.bvh", 2)]
     out["bvh"].append(write_bvh(_small_motion(4), d / "w.bvh").read_bytes())
-    out["asf"] += [p.read_bytes() for p in _real("mocap/hdm05", "*.asf", 2)] + [ASF_TEXT.encode()]
+    out["asf"] += [p.read_bytes() for p in _real("mocap/hdm05", "*.asf", 2)] + [ASF_TEXT.encode("latin-1")]
     out["amc"] += [_cut_amc(p.read_bytes()) for p in _real("mocap/hdm05", "HDM_bd_*.amc", 2)]
     out["tekscan"] += [_cut_tekscan(p.read_text()).encode()
                        for p in _real("pressure/footpress_fscan", "FrasP01*.asf", 2)]
@@ -148,7 +114,7 @@ def amc_skeleton(tmp_path_factory):
 
 def _tiny_skeleton(tmp_path):
     p = tmp_path / "tiny.asf"
-    p.write_text(ASF_TEXT)
+    p.write_bytes(ASF_TEXT.encode("latin-1"))
     return read_asf(p)
 
 
@@ -167,7 +133,7 @@ READERS = {
 def test_the_seeds_are_read_cleanly(seeds, amc_skeleton, tmp_path):
     """Every seed is accepted and holds no garbage (else the fuzzing would start from broken inputs)."""
     sk = amc_skeleton or _tiny_skeleton(tmp_path)
-    seeds = dict(seeds, amc=seeds["amc"] if amc_skeleton else [AMC_TEXT.encode()])
+    seeds = dict(seeds, amc=seeds["amc"] if amc_skeleton else [AMC_TEXT.encode("latin-1")])
     for name, (read, garbage) in READERS.items():
         for n, data in enumerate(seeds[name]):
             p = tmp_path / f"{name}{n}"
@@ -179,7 +145,7 @@ def test_the_seeds_are_read_cleanly(seeds, amc_skeleton, tmp_path):
 def test_fuzz(reader, seeds, amc_skeleton, tmp_path):
     read, garbage = READERS[reader]
     sk = amc_skeleton or _tiny_skeleton(tmp_path)
-    pool = seeds[reader] if reader != "amc" or amc_skeleton else [AMC_TEXT.encode()]
+    pool = seeds[reader] if reader != "amc" or amc_skeleton else [AMC_TEXT.encode("latin-1")]
     stats = H.Stats(reader)
     path = tmp_path / f"input.{reader}"
     binary = reader in ("padfile", "fsdb")
