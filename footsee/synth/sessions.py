@@ -277,7 +277,9 @@ def ensure_default(out: str | Path | None = None, rebuild: bool = False, progres
             bar.update(1)
     if bar:
         bar.close()
-    manifest.write_text(json.dumps(want))
+    from ..io.atomic import write_text
+
+    write_text(manifest, json.dumps(want))  # last, atomically: a killed build leaves no manifest
     return paths
 
 
