@@ -132,7 +132,7 @@ def array_info(zf: zipfile.ZipFile, name: str, path, max_bytes: int = MAX_ARRAY_
         raise FormatError(path, None, f"array {name!r}: damaged header ({exc})") from None
 
 
-_CHUNK = 16 * 2**20
+_CHUNK = 4 * 2**20
 
 
 def _read_into(fh, flat: np.ndarray, info: ArrayInfo, validate) -> int:
@@ -161,7 +161,7 @@ def read_array(zf: zipfile.ZipFile, name: str, path, max_bytes: int = MAX_ARRAY_
     ``check(info)``, if given, sees the :class:`ArrayInfo` before any data is
     read (to refuse a shape or dtype the caller does not expect);
     ``validate(rows, first_row)`` sees the rows (along the first axis) as
-    they are read, in chunks of about 16 MB, so that a bad value stops the
+    they are read, in chunks of about 4 MB, so that a bad value stops the
     read early. Memory is allocated but not touched before the data arrive.
     """
     zinfo = _member(zf, name, path)
