@@ -247,3 +247,17 @@ def test_a_zip_bomb_fails_fast_and_small(tmp_path, db, mode):
     assert r["max_rss_mb"] < 250  # the interpreter and numpy take ~100 MB; the bomb would take 200 MB+
     print(f"zip bomb ({mode}): {r['size'] / 2**20:.1f} MB file, refused in {r['seconds']:.2f} s, "
           f"peak RSS {r['max_rss_mb']:.0f} MB: {r['message'][-80:]}")
+
+
+def test_array_headers_numpy_chokes_on(tmp_path, db):
+    """.npy headers that numpy's own parser fails on (tokenize, literal_eval) are FormatErrors too (found by fuzzing)."""
+    header, _ = _parts(db)
+    for text in (b"{'descr': '<f8', 'fortran_order': False, 'shape': (3,), 'x': '''}",
+                 b"{'descr': '<f8', 'fortran_order': False, 'shape': " + b"(" * 300 + b")" * 300 + b"}",
+                 b"{'descr': [('a', '<f8', (2,)), 7], 'fortran_order': False, 'shape': (3,)}",
+                 b"not a dict at all"):
+        text = text + b" " * (-(10 + len(text) + 1) % 64) + b"\n"
+        p = tmp_path / "bad.fsdb"
+        with zipfile.ZipFile(p, "w") as zf:
+            zf.writestr("header.npy", b"\x93NUMPY\x01\x00" + len(text).to_bytes(2, "little") + text + bytes(24))
+        assert "header" in _error(p)

@@ -23,6 +23,7 @@ fixed time stamp, so saving the same data twice gives the same bytes.
 
 from __future__ import annotations
 
+import tokenize
 import zipfile
 import zlib
 from dataclasses import dataclass
@@ -33,11 +34,14 @@ import numpy as np
 from ..errors import FormatError
 from .limits import MAX_ARRAY_BYTES
 
-__all__ = ["ArrayInfo", "open_archive", "array_info", "read_array", "write_archive", "READ_ERRORS"]
+__all__ = ["ArrayInfo", "open_archive", "array_info", "read_array", "write_archive", "READ_ERRORS", "HEADER_ERRORS"]
 
 #: What zipfile and zlib raise on damaged or unsupported members.
 READ_ERRORS = (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, NotImplementedError, RuntimeError,
                OverflowError)
+#: What numpy's ``.npy`` header parser (tokenize, ast.literal_eval, dtype construction) raises on junk.
+HEADER_ERRORS = READ_ERRORS + (tokenize.TokenError, SyntaxError, RecursionError, MemoryError, TypeError, KeyError,
+                               IndexError)
 _ZIP_MAGIC = (b"PK\x03\x04", b"PK\x05\x06")
 _DTYPE_KINDS = "biufU"
 _FIXED_TIME = (1980, 1, 1, 0, 0, 0)
@@ -95,11 +99,15 @@ def _member(zf: zipfile.ZipFile, name: str, path) -> zipfile.ZipInfo:
 
 def _read_header(fh, name: str, path):
     fmt = np.lib.format
-    version = fmt.read_magic(fh)
-    if version == (1, 0):
-        return fmt.read_array_header_1_0(fh, max_header_size=_MAX_NPY_HEADER)
-    if version == (2, 0):
-        return fmt.read_array_header_2_0(fh, max_header_size=_MAX_NPY_HEADER)
+    try:
+        version = fmt.read_magic(fh)
+        if version == (1, 0):
+            return fmt.read_array_header_1_0(fh, max_header_size=_MAX_NPY_HEADER)
+        if version == (2, 0):
+            return fmt.read_array_header_2_0(fh, max_header_size=_MAX_NPY_HEADER)
+    except HEADER_ERRORS as exc:
+        raise FormatError(path, None, f"array {name!r}: damaged .npy header ({type(exc).__name__}: "
+                                      f"{str(exc)[:80]})") from None
     raise FormatError(path, None, f"array {name!r}: unsupported .npy version {version}")
 
 
