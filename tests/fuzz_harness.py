@@ -29,6 +29,7 @@ import json
 import math
 import os
 import signal
+import warnings
 import zipfile
 from collections import Counter
 from contextlib import contextmanager
@@ -323,6 +324,12 @@ def _json_or_none(a):
 
 def npz_input(draw, seeds: list[bytes], header: str | None = None) -> bytes:
     """A seed archive mutated structurally (arrays, members, the JSON ``header``) and/or as bytes."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # casts of NaN, complex values: the point of the mutations
+        return _npz_input(draw, seeds, header)
+
+
+def _npz_input(draw, seeds: list[bytes], header: str | None) -> bytes:
     from hypothesis import strategies as st
 
     seed = draw(st.sampled_from(seeds))
