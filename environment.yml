@@ -23,7 +23,6 @@ dependencies:
   - ipykernel>=6.29
   - pip
   - pip:
-      - pybvh>=0.9
       - dtaidistance>=2.3
       - nbmake>=1.5
       - jiku-data>=0.1.16

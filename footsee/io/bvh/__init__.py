@@ -49,13 +49,13 @@ built as follows:
 
 Why not pybvh
 -------------
-The project installs pybvh (0.9.0), but its reader refuses position channels on
+pybvh (0.9.0), tried first, refuses position channels on
 non-root joints ("pybvh does not model position channels on non-root joints"),
 so it cannot read a single Bandai take (every joint has 6 channels); it also
 requires exactly 3 position + 3 rotation channels on the root, writes a fixed
 6 decimals and reports problems as bare ``ValueError``. The parser and writer
-here are therefore our own; they handle mixed 3/6-channel joints, all six
-rotation orders per joint and End Sites, and raise
+here are therefore our own (and pybvh is not a dependency); they handle mixed
+3/6-channel joints, all six rotation orders per joint and End Sites, and raise
 :class:`~footsee.errors.FormatError` naming file, line and problem.
 """
 
