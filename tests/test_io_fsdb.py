@@ -220,13 +220,25 @@ with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zf:
             fh.write(chunk)
         fh.write(bytes(written % len(chunk)))
 size = os.path.getsize(path)
+
+
+def peak_rss_mb():  # this process image's peak (VmHWM); ru_maxrss would include the forking parent's
+    try:
+        for line in open("/proc/self/status"):
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 t = time.perf_counter()
 try:
     load_database(path)
     print(json.dumps({"ok": True}))
 except FormatError as e:
     print(json.dumps({"ok": False, "seconds": time.perf_counter() - t, "size": size, "message": str(e),
-                      "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+                      "max_rss_mb": peak_rss_mb()}))
 """
 
 
