@@ -105,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
     from ..pipeline import evaluate_sessions, model_from_database
     from ..recognition import RecognitionParams
 
-    rp = RecognitionParams(**recognizer_overrides(args))
+    rp = RecognitionParams().with_(**recognizer_overrides(args))
     db = load_input_database(args.db, "database")
     sessions = [load_input_database(s, "session") for s in args.sessions]
     model = model_from_database(db, rp, matcher=args.matcher)

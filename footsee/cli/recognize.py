@@ -123,7 +123,7 @@ def run(args: argparse.Namespace) -> int:
 
     db = load_input_database(args.db, "database")
     seq, segments = load_recording(args.recording)
-    rparams = RecognitionParams(look_ahead=args.look_ahead) if args.look_ahead is not None else RecognitionParams()
+    rparams = RecognitionParams() if args.look_ahead is None else RecognitionParams().with_(look_ahead=args.look_ahead)
     if args.raw_features:
         model = C.model_from_database(db, rparams)
     else:
