@@ -122,7 +122,8 @@ def _unit_quaternions(path, name: str):
     """A ``validate`` for :func:`read_array`: every quaternion's norm within 1 +- ``QUAT_NORM_TOL``."""
 
     def validate(q: np.ndarray, first: int) -> None:
-        norms = np.linalg.norm(np.nan_to_num(np.asarray(q, dtype=np.float64), nan=np.inf), axis=-1)
+        with np.errstate(over="ignore", invalid="ignore"):  # 1e308 squared: an infinite norm, refused below
+            norms = np.linalg.norm(np.nan_to_num(np.asarray(q, dtype=np.float64), nan=np.inf), axis=-1)
         bad = ~(np.abs(norms - 1.0) <= L.QUAT_NORM_TOL)
         if bad.any():
             t, j = (int(i) for i in np.argwhere(bad)[0])
