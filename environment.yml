@@ -25,7 +25,6 @@ dependencies:
   - ipykernel>=6.29
   - pip
   - pip:
-      - pybvh>=0.9
       - dtaidistance>=2.3
       - nbmake>=1.5
       - voila>=0.5

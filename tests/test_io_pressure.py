@@ -202,8 +202,8 @@ def test_tekscan_too_many_rows(tmp_path):
     assert e.line == 17 and "more than 2 rows" in e.message
 
 
-@pytest.mark.parametrize("bad, word", [("0,x,7.5", "'x' is not a number"), ("0,-3,7.5", "must be finite and >= 0"),
-                                       ("0,nan,7.5", "finite")])
+@pytest.mark.parametrize("bad, word", [("0,x,7.5", "'x' is not a number"), ("0,-3,7.5", "must be finite, >= 0"),
+                                       ("0,nan,7.5", "finite"), ("0,1e6,7.5", "at most 100000")])
 def test_tekscan_bad_value(tmp_path, bad, word):
     e = _error(tmp_path, _replace(19, bad))
     assert e.line == 19 and word in e.message and "column 2" in e.message
@@ -473,7 +473,7 @@ def test_pad_npz_validation_errors(tmp_path):
     p.write_text("not a zip")
     with pytest.raises(FormatError, match="NPZ"):
         load_pad_recording(p)
-    with pytest.raises(FileNotFoundError):
+    with pytest.raises(FormatError, match="no such file"):
         load_pad_recording(tmp_path / "absent.npz")
 
 
@@ -490,11 +490,11 @@ def test_pad_save_is_atomic(tmp_path, monkeypatch):
     save_pad_recording(seq, target)
     before = target.read_bytes()
 
-    def broken(fh, **arrays):
+    def broken(fh, arrays, **kw):
         fh.write(b"PK\x03\x04 half an archive")
         raise OSError("disk full (simulated)")
 
-    monkeypatch.setattr(padfile.np, "savez_compressed", broken)
+    monkeypatch.setattr(padfile, "write_archive", broken)
     with pytest.raises(OSError, match="simulated"):
         save_pad_recording(_seq(seed=1), target)
     assert target.read_bytes() == before  # the old file is untouched
