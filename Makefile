@@ -13,7 +13,7 @@ export MPLBACKEND ?= Agg
 SYSDEPS := libegl1 libegl-mesa0 libgl1 libglx-mesa0 libgl1-mesa-dri libxrender1 libxt6
 PYTEST_WORKERS ?= 2
 
-.PHONY: help setup sysdeps demo test test-fast fuzz lab figures figures-real bench clean
+.PHONY: help setup sysdeps demo test test-fast fuzz lab figures figures-real bench bench-scripts clean
 
 help:
 	@echo "make demo    - set up .venv, build the default data, run the full demo"
@@ -83,7 +83,14 @@ figures-real: setup
 	$(PY) -m experiments.real_mocap --workers 2
 	$(PY) -m experiments.recognition_ceiling --workers 2
 
+# footsee bench: every speed and scale figure beside its reference path, printed and as JSON
+BENCH_JSON ?= out/bench.json
 bench: setup
+	@mkdir -p $(dir $(BENCH_JSON))
+	$(PY) -m footsee.cli bench --json $(BENCH_JSON)
+
+# the per-topic benchmark scripts (more detail than footsee bench)
+bench-scripts: setup
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b; done
 
 lab: setup

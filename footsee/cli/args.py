@@ -45,6 +45,8 @@ LIMITS: dict[str, tuple[float, float, str]] = {
     "tempo_variants": (0.25, 4.0, "(rate, 1 = as recorded)"),
     "seed": (0, 2**32 - 1, ""),
     "workers": (1, 64, "processes"),
+    "minutes": (0, 600, "minutes"),
+    "seconds": (1, 3600, "s"),
 }
 
 
