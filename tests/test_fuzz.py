@@ -24,7 +24,7 @@ from test_io_asf_amc import AMC, ASF
 from footsee.database import Database, Take, load_database
 from footsee.io.asf_amc import read_amc, read_asf
 from footsee.io.bvh import read_bvh_take, write_bvh
-from footsee.io.padfile import load_pad_recording, save_pad_recording
+from footsee.io.padfile import load_pad_recording, open_pad_stream, save_pad_recording
 from footsee.io.plantar import read_mun104
 from footsee.io.tekscan import read_tekscan, write_tekscan
 from footsee.labels import Segment
@@ -103,6 +103,7 @@ def seeds(tmp_path_factory) -> dict:
     take = Take("a", m, pressure, (Segment("quiet/-/-", 0, 5, 0, 1), Segment("kick/left/high", 5, 15, 1, 3,
                                                                               (("speed", 1.0),))), "p", (("seed", 3),))
     out["fsdb"].append(Database((take,), "tiny", (("kind", "test"),)).save(d / "db.fsdb").read_bytes())
+    out["padstream"] = out["padfile"]
     return out
 
 
@@ -118,6 +119,14 @@ def _tiny_skeleton(tmp_path):
     return read_asf(p)
 
 
+def _streamed(path):
+    """A pad file read in chunks of 3 frames (:class:`footsee.io.padfile.PadStream`), assembled."""
+    with open_pad_stream(path) as s:
+        blocks = [b for b, _ in s.chunks(3)]
+        frames = np.concatenate(blocks) if blocks else np.zeros((0,) + s.spec.shape, np.uint8)
+        return PressureSequence(frames, s.timestamps, s.spec)
+
+
 READERS = {
     "bvh": (lambda p, _: read_bvh_take(p), lambda t: H.motion_garbage(t.motion) or next(
         (f"translation of {k} not finite" for k, v in t.translations.items() if not np.all(np.isfinite(v))), None)),
@@ -126,6 +135,7 @@ READERS = {
     "tekscan": (lambda p, _: read_tekscan(p), H.field_garbage),
     "mun104": (lambda p, _: read_mun104(p, expected_shape=None), H.field_garbage),
     "padfile": (lambda p, _: load_pad_recording(p), H.pressure_garbage),
+    "padstream": (lambda p, _: _streamed(p), H.pressure_garbage),
     "fsdb": (lambda p, _: load_database(p), H.database_garbage),
 }
 
@@ -148,7 +158,7 @@ def test_fuzz(reader, seeds, amc_skeleton, tmp_path):
     pool = seeds[reader] if reader != "amc" or amc_skeleton else [AMC_TEXT.encode("latin-1")]
     stats = H.Stats(reader)
     path = tmp_path / f"input.{reader}"
-    binary = reader in ("padfile", "fsdb")
+    binary = reader in ("padfile", "padstream", "fsdb")
 
     @SETTINGS
     @given(st.data())

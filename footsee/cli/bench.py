@@ -19,7 +19,7 @@ from pathlib import Path
 from .args import float_in
 
 NAME = "bench"
-HELP = "measure the speed and scale figures (features, controller, recognizer, pad, memory, sweep)"
+HELP = "measure the speed and scale figures (features, controller, recognizer, pad simulator, memory)"
 DESCRIPTION = """\
 Measure the workbench's speed and scale on the default data, each figure beside its naive
 reference in the same run (the features' numpy reference, the pad simulator's numpy engine,

@@ -34,7 +34,8 @@ import numpy as np
 from ..errors import FormatError
 from .limits import MAX_ARRAY_BYTES
 
-__all__ = ["ArrayInfo", "open_archive", "array_info", "read_array", "write_archive", "READ_ERRORS", "HEADER_ERRORS"]
+__all__ = ["ArrayInfo", "open_archive", "array_info", "read_array", "iter_rows", "write_archive", "READ_ERRORS",
+           "HEADER_ERRORS"]
 
 #: What zipfile and zlib raise on damaged or unsupported members.
 READ_ERRORS = (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, NotImplementedError, RuntimeError,
@@ -191,6 +192,39 @@ def read_array(zf: zipfile.ZipFile, name: str, path, max_bytes: int = MAX_ARRAY_
     if validate is not None and (info.fortran or not info.shape or not info.shape[0]):
         validate(out, 0)
     return out
+
+
+def iter_rows(zf: zipfile.ZipFile, name: str, path, rows: int, max_bytes: int = MAX_ARRAY_BYTES, check=None):
+    """Member ``name`` (C order) in blocks of ``rows`` rows along its first axis, read as they are needed.
+
+    The same checks as :func:`read_array` (``check(info)`` before any data;
+    the header's declared size) with memory for one block only: a long
+    recording streams through a bounded buffer. A member that ends early
+    raises :class:`~footsee.errors.FormatError` at the block it ends in.
+    """
+    zinfo = _member(zf, name, path)
+    try:
+        with zf.open(zinfo) as fh:
+            info = _checked(fh, zinfo, name, path, max_bytes)
+            if check is not None:
+                check(info)
+            if info.fortran or not info.shape:
+                raise FormatError(path, None, f"array {name!r}: rows can be streamed from C-order arrays only")
+            row = info.nbytes // info.shape[0] if info.shape[0] else 0
+            done = 0
+            while done < info.shape[0]:
+                n = min(max(1, int(rows)), info.shape[0] - done)
+                flat = np.empty(n * row, dtype=np.uint8)
+                got = _read_into(fh, flat, ArrayInfo(name, (n,) + info.shape[1:], info.dtype, False, 0), None)
+                if got != flat.size:
+                    raise FormatError(path, None, f"array {name!r}: {done * row + got:,} of {info.nbytes:,} bytes "
+                                                  "present (truncated)")
+                yield flat.view(info.dtype).reshape((n,) + info.shape[1:])
+                done += n
+    except FormatError:
+        raise
+    except READ_ERRORS as exc:
+        raise FormatError(path, None, f"array {name!r}: damaged data ({exc})") from None
 
 
 def write_archive(fh, arrays: dict[str, np.ndarray], compress: bool = True) -> None:

@@ -41,9 +41,10 @@ from ..pressure import PadSpec, PressureSequence
 from . import limits as L
 from .atomic import atomic_write
 from .fields import MAX_STRING
-from .npz import ArrayInfo, open_archive, read_array, write_archive
+from .npz import ArrayInfo, array_info, iter_rows, open_archive, read_array, write_archive
 
-__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_pad_recording", "load_pad_recording"]
+__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_pad_recording", "load_pad_recording", "PadStream",
+           "open_pad_stream"]
 
 FORMAT_NAME = "footsee-pad"
 FORMAT_VERSION = 1
@@ -129,7 +130,7 @@ def _spec(zf, path) -> PadSpec:
         raise FormatError(path, None, f"invalid pad spec: {exc}") from None
 
 
-def _frames(zf, path, spec: PadSpec) -> np.ndarray:
+def _frames_check(path, spec: PadSpec):
     def check(info: ArrayInfo) -> None:
         if len(info.shape) != 3 or info.shape[1:] != spec.shape:
             raise FormatError(path, None, f"frames must have shape (T, {spec.rows}, {spec.cols}) for the stored "
@@ -137,7 +138,11 @@ def _frames(zf, path, spec: PadSpec) -> np.ndarray:
         if info.dtype.kind not in "iuf":
             raise FormatError(path, None, f"frames must be uint8, got dtype {info.dtype}")
 
-    frames = read_array(zf, "frames", path, check=check)
+    return check
+
+
+def _frames(zf, path, spec: PadSpec) -> np.ndarray:
+    frames = read_array(zf, "frames", path, check=_frames_check(path, spec))
     if frames.dtype != np.uint8:
         try:  # name the first value that is no level
             PressureSequence.from_array(frames, spec)
@@ -159,6 +164,18 @@ def _timestamps(zf, path, n: int) -> np.ndarray:
     return ts
 
 
+def _header(zf, path) -> PadSpec:
+    """The format name and version checked; the stored :class:`PadSpec`."""
+    name = _scalar(zf, path, "format", "str")
+    if name != FORMAT_NAME:
+        raise FormatError(path, None, f"format is {name[:40]!r}, expected {FORMAT_NAME!r}")
+    version = _scalar(zf, path, "version", "int")
+    if version < 1 or version > FORMAT_VERSION:
+        raise FormatError(path, None, f"format version {version} is not supported "
+                                      f"(this reader reads 1..{FORMAT_VERSION})")
+    return _spec(zf, path)
+
+
 def load_pad_recording(path) -> PressureSequence:
     """Load a pad recording saved by :func:`save_pad_recording`.
 
@@ -177,17 +194,72 @@ def load_pad_recording(path) -> PressureSequence:
     """
     path = Path(path)
     with open_archive(path, "a footsee pad recording (NPZ)") as zf:
-        name = _scalar(zf, path, "format", "str")
-        if name != FORMAT_NAME:
-            raise FormatError(path, None, f"format is {name[:40]!r}, expected {FORMAT_NAME!r}")
-        version = _scalar(zf, path, "version", "int")
-        if version < 1 or version > FORMAT_VERSION:
-            raise FormatError(path, None, f"format version {version} is not supported "
-                                          f"(this reader reads 1..{FORMAT_VERSION})")
-        spec = _spec(zf, path)
+        spec = _header(zf, path)
         frames = _frames(zf, path, spec)
         ts = _timestamps(zf, path, frames.shape[0])
     try:
         return PressureSequence(frames, ts, spec)
     except ValidationError as exc:
         raise FormatError(path, None, str(exc)) from None
+
+
+class PadStream:
+    """A pad recording read in chunks: the checked header and timestamps now, the frames as they are asked for.
+
+    ``spec``, ``timestamps`` (all of them: 8 bytes a frame) and ``n_frames``
+    are read and checked on opening, with the checks of
+    :func:`load_pad_recording`; :meth:`chunks` then yields ``(frames,
+    timestamps)`` blocks of at most ``size`` frames, each frame's levels
+    checked against the pad's top level as its block arrives (the error names
+    the frame), so memory holds one block, whatever the recording's length.
+    Use as a context manager (the archive stays open until :meth:`close`).
+    """
+
+    def __init__(self, path) -> None:
+        self.path = Path(path)
+        self._zf = open_archive(self.path, "a footsee pad recording (NPZ)")
+        try:
+            self.spec = _header(self._zf, self.path)
+            info = array_info(self._zf, "frames", self.path)
+            _frames_check(self.path, self.spec)(info)
+            if info.dtype != np.uint8:
+                raise FormatError(self.path, None, f"frames must be uint8, got dtype {info.dtype}")
+            self.n_frames = int(info.shape[0])
+            self.timestamps = _timestamps(self._zf, self.path, self.n_frames)
+            _check_increasing(self.path, self.timestamps)
+        except BaseException:
+            self._zf.close()
+            raise
+
+    def chunks(self, size: int = 1024):
+        """``(frames (n, rows, cols) uint8, timestamps (n,))`` blocks in order, at most ``size`` frames each."""
+        at = 0
+        for block in iter_rows(self._zf, "frames", self.path, size, check=_frames_check(self.path, self.spec)):
+            top = int(block.max(initial=0))
+            if top > self.spec.levels:
+                t, r, c = np.argwhere(block > self.spec.levels)[0]
+                raise FormatError(self.path, None, f"frame {at + t}, sensel ({r}, {c}) has level {block[t, r, c]} "
+                                                   f"above the pad's top level {self.spec.levels}")
+            yield block, self.timestamps[at:at + len(block)]
+            at += len(block)
+
+    def close(self) -> None:
+        self._zf.close()
+
+    def __enter__(self) -> "PadStream":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def _check_increasing(path, ts: np.ndarray) -> None:
+    if ts.size > 1 and not np.all(np.diff(ts) > 0):
+        i = int(np.argmax(np.diff(ts) <= 0)) + 1
+        raise FormatError(path, None, f"timestamps must increase: frame {i} at {ts[i]:.6g} s, frame {i - 1} at "
+                                      f"{ts[i - 1]:.6g} s")
+
+
+def open_pad_stream(path) -> PadStream:
+    """Open a pad recording for reading in chunks (:class:`PadStream`); raises :class:`FormatError` as the loader does."""
+    return PadStream(path)
