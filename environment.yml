@@ -19,6 +19,8 @@ dependencies:
   - imageio>=2.31
   - imageio-ffmpeg>=0.4.9
   - pillow>=10
+  - dask>=2024.1
+  - distributed>=2024.1  # footsee sweep
   - pytest>=8
   - pytest-xdist>=3.5
   - hypothesis>=6.100

@@ -103,15 +103,15 @@ def _not_writable_folder(tmp_path) -> Path | None:
 def test_help_lists_the_commands_that_exist_in_plain_text(capsys):
     code, out, _ = _run(["--help"], capsys)
     assert code == 0
-    for name in ("data", "build-db", "evaluate", "recognize", "demo", "bench"):
+    for name in ("data", "build-db", "evaluate", "recognize", "demo", "bench", "sweep"):
         assert re.search(rf"^\s+{name}\s", out, re.M), name
-    assert not re.search(r"\bsweep\b", out) and "`" not in out
+    assert "`" not in out
     assert len(COMMANDS) == len(build_parser()._subparsers._group_actions[0].choices)  # one module, one command
     for cmd in ("data", "build-db", "evaluate", "recognize", "demo"):
         code, out, _ = _run([cmd, "--help"], capsys)
         assert code == 0 and "`" not in out and "usage: footsee " + cmd in out
-    code, _, err = _run(["sweep"], capsys)
-    assert code == 2 and err.startswith("footsee: ") and "invalid choice: 'sweep'" in err
+    code, _, err = _run(["no-such-command"], capsys)
+    assert code == 2 and err.startswith("footsee: ") and "invalid choice: 'no-such-command'" in err
 
 
 def test_every_input_path_missing_a_folder_empty_or_of_the_wrong_format(files, capsys, no_work):

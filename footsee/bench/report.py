@@ -104,7 +104,7 @@ def _memory(s: BenchSettings, out: dict) -> None:
 
 def _sweep(s: BenchSettings, out: dict) -> None:
     try:
-        from ..sweep.bench import sweep_speedup
+        from ..sweep.speed import sweep_speedup
     except ImportError:
         out["sweep_speedup_2_workers"] = None
         out["notes"].append("sweep: footsee.sweep is not available in this build")
