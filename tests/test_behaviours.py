@@ -22,8 +22,10 @@ from footsee.pressure import PAPER_PAD
 from footsee.synth.behaviours import (CONTACT_THRESHOLD, RATE, REPERTOIRE, SOLE_SITES, Behaviour,
                                       center_of_mass, foot_contacts, generate, hermite_track, kick, neutral_pose,
                                       neutral_stance, pendulum_com, quiet_standing, step, weight_transfer)
-from footsee.synth.legik import (hip_drop_for_reach, planar_leg, planar_leg_angles, quat_apply, quat_conj,
-                                 quat_mul, reach_for_flexion, two_bone)
+from footsee.quat import inv as quat_conj
+from footsee.quat import mul as quat_mul
+from footsee.quat import rotate as quat_apply
+from footsee.synth.legik import hip_drop_for_reach, planar_leg, planar_leg_angles, reach_for_flexion, two_bone
 from footsee.synth.subject import DATABASE_SUBJECT, TEST_SUBJECT
 
 SIDES = ("left", "right")

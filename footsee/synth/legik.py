@@ -34,12 +34,6 @@ from .. import quat as _quat
 from ..errors import ValidationError
 
 __all__ = [
-    "quat_mul",
-    "quat_conj",
-    "quat_apply",
-    "quat_from_matrix",
-    "quat_axis_angle",
-    "quat_sqrt",
     "TwoBoneSolution",
     "two_bone",
     "reach_for_flexion",
@@ -47,17 +41,6 @@ __all__ = [
     "planar_leg_angles",
     "hip_drop_for_reach",
 ]
-
-
-# -- unit quaternions: the one implementation is footsee.quat; these names are
-# kept so that existing callers (behaviours, tests) import them from here.
-quat_mul = _quat.mul
-quat_conj = _quat.inv
-quat_apply = _quat.rotate
-quat_axis_angle = _quat.from_axis_angle
-quat_sqrt = _quat.sqrt
-quat_from_matrix = _quat.from_matrix
-cross = _quat.cross
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -98,8 +81,8 @@ def _frames(n: np.ndarray, bone_dir: np.ndarray) -> np.ndarray:
     """Quaternion of the frame whose X is ``n`` and whose Y is ``-bone_dir`` (bones point along -Y at rest)."""
     y = -bone_dir
     x = _unit(n - np.sum(n * y, axis=-1, keepdims=True) * y)
-    z = cross(x, y)
-    return quat_from_matrix(np.stack([x, y, z], axis=-1))  # columns
+    z = _quat.cross(x, y)
+    return _quat.from_matrix(np.stack([x, y, z], axis=-1))  # columns
 
 
 def two_bone(root: np.ndarray, target: np.ndarray, l1: float, l2: float, hinge_hint: np.ndarray,
@@ -154,7 +137,7 @@ def two_bone(root: np.ndarray, target: np.ndarray, l1: float, l2: float, hinge_h
     # Middle joint by the law of cosines: distance a along u, height h off it.
     a = (l1 * l1 - l2 * l2 + d * d) / (2.0 * d)
     h = np.sqrt(np.maximum(l1 * l1 - a * a, 0.0))
-    side = cross(u, n) * float(np.sign(bend) or 1.0)
+    side = _quat.cross(u, n) * float(np.sign(bend) or 1.0)
     middle = root + a[..., None] * u + h[..., None] * side
     end = root + d[..., None] * u
     upper_dir = (middle - root) / l1
