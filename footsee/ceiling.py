@@ -121,15 +121,13 @@ def segment_dtw_distances(test: Sequence[ActionSample], train: Sequence[ActionSa
     scale = np.sqrt(_inv(variance))
     A = [np.ascontiguousarray(s.segment * scale, dtype=np.double) for s in test]
     B = [np.ascontiguousarray(s.segment * scale, dtype=np.double) for s in train]
-    try:
-        dtw_ndim.distance_fast(B[0], B[0])
-        f = dtw_ndim.distance_fast
-    except Exception:  # pragma: no cover - the C extension is missing
-        f = dtw_ndim.distance
-    out = np.empty((len(A), len(B)))
-    for i, a in enumerate(A):
-        for j, b in enumerate(B):
-            out[i, j] = f(a, b, window=band)
+    if not A:
+        return np.empty((0, len(B)))
+    # The test x train block of dtaidistance's distance matrix over test + train, in C (row-major).
+    nA, nB = len(A), len(B)
+    d = dtw_ndim.distance_matrix_fast(A + B, window=band, block=((0, nA), (nA, nA + nB)), compact=True,
+                                      parallel=False)
+    out = np.asarray(d).reshape(nA, nB)
     return out * out
 
 

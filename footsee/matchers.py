@@ -224,22 +224,18 @@ class DTWMatcher(Matcher):
     def _prepare(self, templates: np.ndarray) -> None:
         from dtaidistance import dtw_ndim  # imported here: only this matcher needs it
 
-        self._dtw = dtw_ndim
+        self._matrix = dtw_ndim.distance_matrix_fast
         self._scale = np.sqrt(self._inv)
         self._white = [np.ascontiguousarray(t * self._scale) for t in templates]
-        try:
-            self._dtw.distance_fast(self._white[0], self._white[0])
-            self._fast = True
-        except Exception:  # the C extension is missing: use the pure-Python path
-            self._fast = False
 
     def _distances(self, window: np.ndarray) -> np.ndarray:
         w = np.ascontiguousarray(window * self._scale)
-        f = self._dtw.distance_fast if self._fast else self._dtw.distance
-        out = np.empty(len(self._white))
-        for n, t in enumerate(self._white):
-            out[n] = f(t, w, window=self.window)
-        return out * out
+        n = len(self._white)
+        # One block of dtaidistance's distance matrix: every template (rows) against the window (the
+        # last column), in C; single-threaded, as a query is small (threads cost more than they save).
+        d = np.asarray(self._matrix(self._white + [w], window=self.window, block=((0, n), (n, n + 1)),
+                                    compact=True, parallel=False))
+        return d * d
 
 
 MATCHERS = {
