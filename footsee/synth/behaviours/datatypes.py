@@ -9,6 +9,7 @@ import numpy as np
 from ...errors import ValidationError
 from ...labels import Segment, parse_class
 from ...motion import Motion
+from ...sole import sole_site_names
 
 __all__ = ["RATE", "CONTACT_THRESHOLD", "SOLE_SITES", "Behaviour", "Stance"]
 
@@ -19,8 +20,8 @@ RATE = 60.0
 #: height, :class:`~footsee.synth.pad_model.PadModelParams` ``contact_full_height``).
 CONTACT_THRESHOLD = 0.005
 
-#: The sole sites of the common skeleton, per side.
-SOLE_SITES = {"left": ("heel_l", "ball_l", "toetip_l"), "right": ("heel_r", "ball_r", "toetip_r")}
+#: The sole sites of the common skeleton, per side (names from :mod:`footsee.sole`).
+SOLE_SITES = {side: sole_site_names(side) for side in ("left", "right")}
 
 
 @dataclass(frozen=True, eq=False)
