@@ -21,7 +21,8 @@ name                     writes
                          ``recognition_summary.json``, ``recognition_timeline.png`` (§5),
                          ``fig6_panel.png`` (Fig. 6 at one moment, with its verdict),
                          ``fig6_grid.png`` (Fig. 6 as in the paper: twelve actions) and
-                         ``confusion.png`` (by class and by kind), on the first test session
+                         ``confusion.png`` (by class and by kind), on the first test session; the
+                         rates against :data:`RECOGNITION_TARGETS` (an unmet target is printed)
 ``pad``                  ``pad_comparison.csv`` + ``.png``: the paper's pad against 0.25 in and/or
                          24 Hz (§8), re-simulated on the small example data (the full version on the
                          default data is ``python -m experiments.sweeps --only pad``)
@@ -66,7 +67,7 @@ from experiments.fig_common import (describe, figures_dir, recognition_data, sav
                                     save_table)
 
 __all__ = ["STEPS", "make_fig3", "make_fig4", "make_fig5", "make_recognition", "make_pad", "make_avatar",
-           "make_explorer", "make_latency", "make_player", "make_ablation", "main"]
+           "make_explorer", "make_latency", "make_player", "make_ablation", "recognition_targets", "main"]
 
 
 def make_fig3(out: Path) -> list[Path]:
@@ -120,6 +121,23 @@ def _paper_system():
 #: Seeds of two more sets of the four same-performer sessions, beside the embedded ones (8101-8104).
 SAME_PERFORMER_OTHER_SEEDS = ((8201, 8202, 8203, 8204), (8301, 8302, 8303, 8304))
 
+#: The recognition rates ``make figures`` holds the default data to: the recognition issue's bar for the
+#: default benchmark (test sessions of another performer) and the paper's figure for its own protocol (§7:
+#: about 80 %, sessions by the database's performer). A target not met is printed and recorded in
+#: ``recognition_summary.json`` (``targets``), not asserted.
+RECOGNITION_TARGETS = {"default benchmark": 0.80, "same performer": 0.80}
+
+
+def recognition_targets(measured: dict[str, float]) -> dict[str, dict]:
+    """Each of :data:`RECOGNITION_TARGETS` beside its measured rate and whether it is met; prints the unmet."""
+    out = {}
+    for name, target in RECOGNITION_TARGETS.items():
+        rate = float(measured[name])
+        out[name] = {"target": target, "rate": rate, "met": bool(rate >= target)}
+        if not out[name]["met"]:
+            print(f"  target not met: {name} {100 * rate:.1f} % < {100 * target:.0f} %")
+    return out
+
 
 def make_recognition(out: Path, quick: bool = False) -> list[Path]:
     from footsee.reporting.recognition import (comparison_table, database_features, rate_table, run_recognition,
@@ -164,6 +182,7 @@ def make_recognition(out: Path, quick: bool = False) -> list[Path]:
         print(f"  same performer, the paper's system: {100 * pev.rate:.1f} % "
               f"({pev.false_alarms} false alarms); other seed sets: "
               + ", ".join(f"{k} {100 * v['rate']:.1f} %" for k, v in info["same_performer"]["other_seed_sets"].items()))
+        info["targets"] = recognition_targets({"default benchmark": ev.rate, "same performer": sev.rate})
         paths.append(save_table(rate_table(sev), out / "recognition_rates_same_performer.csv"))
     else:
         comp = pd.concat({what: comp}, names=["sessions"])

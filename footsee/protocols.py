@@ -197,14 +197,9 @@ def prepare(takes: Iterable[RealTake], seed: int = 0, spec: PadSpec = PAPER_PAD,
     """
     fparams = fparams or FeatureParams()
     jobs = [(t, seed, spec, pad_params, composition, fparams) for t in takes]
-    bar = None
-    if progress:
-        try:
-            from tqdm.auto import tqdm
+    from tqdm.auto import tqdm
 
-            bar = tqdm(total=len(jobs), desc="sessions", unit="take")
-        except ImportError:  # pragma: no cover
-            pass
+    bar = tqdm(total=len(jobs), desc="sessions", unit="take", disable=not progress)
     out = []
     if workers > 1 and len(jobs) > 1:
         from concurrent.futures import ProcessPoolExecutor
@@ -212,15 +207,12 @@ def prepare(takes: Iterable[RealTake], seed: int = 0, spec: PadSpec = PAPER_PAD,
         with ProcessPoolExecutor(max_workers=int(workers)) as ex:
             for r in ex.map(_prepare_one, jobs, chunksize=4):
                 out.append(r)
-                if bar:
-                    bar.update(1)
+                bar.update(1)
     else:
         for j in jobs:
             out.append(_prepare_one(j))
-            if bar:
-                bar.update(1)
-    if bar:
-        bar.close()
+            bar.update(1)
+    bar.close()
     return out
 
 

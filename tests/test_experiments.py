@@ -267,6 +267,16 @@ def test_make_figures_writes_and_rejects(tmp_path, capsys):
         make_figures.main(["--only", "nope", "--out", str(tmp_path)])
 
 
+def test_recognition_targets_report_the_unmet(capsys):
+    t = make_figures.recognition_targets({"default benchmark": 0.67, "same performer": 0.85})
+    assert t == {"default benchmark": {"target": 0.80, "rate": 0.67, "met": False},
+                 "same performer": {"target": 0.80, "rate": 0.85, "met": True}}
+    out = capsys.readouterr().out
+    assert "target not met: default benchmark 67.0 % < 80 %" in out and "same performer" not in out
+    assert make_figures.recognition_targets({"default benchmark": 0.80, "same performer": 0.80}) == {
+        k: {"target": 0.80, "rate": 0.80, "met": True} for k in make_figures.RECOGNITION_TARGETS}
+
+
 # --------------------------------------------------------------------------- ceilings
 
 

@@ -41,14 +41,6 @@ SQUATS = [t for t in HDM05_TAKES if "squat" in t] or HDM05_TAKES[:1]
 STANDING = [t for t in BANDAI_TAKES if re.search(r"wave-both-hands|raise-up-.*-hand", t)] or BANDAI_TAKES[:1]
 
 
-def _bvh_available() -> bool:
-    try:
-        from footsee.io.bvh import read_bvh  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
 class _Takes:
     """Source and retargeted motions of one folder, read on first use, performer by performer
     (the feet are pooled over a performer's takes, as ``load_takes`` does)."""
@@ -85,8 +77,6 @@ def hdm05(hdm05_dir):
 
 @pytest.fixture(scope="session")
 def bandai(bandai_dir):
-    if not _bvh_available():
-        pytest.skip("footsee.io.bvh (read_bvh) is not importable yet")
     return _Takes(bandai_dir)
 
 
@@ -257,8 +247,6 @@ def test_feet_of_each_performer(request, which):
 
 
 def test_load_takes_bandai_pools_the_feet(bandai_dir):
-    if not _bvh_available():
-        pytest.skip("footsee.io.bvh (read_bvh) is not importable yet")
     from footsee.io.loader import load_takes
 
     pooled = load_takes(bandai_dir, progress=False)

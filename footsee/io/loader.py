@@ -32,6 +32,7 @@ from typing import Iterator
 from ..errors import FormatError
 from ..motion import Motion
 from .asf_amc import read_amc, read_asf
+from .bvh import read_bvh
 
 __all__ = ["TakeRef", "find_takes", "iter_takes", "load_takes", "load_take"]
 
@@ -108,13 +109,6 @@ def find_takes(folder) -> list[TakeRef]:
     return refs
 
 
-def _read_bvh():
-    try:
-        from .bvh import read_bvh
-    except ImportError as e:  # pragma: no cover - the module ships with the package
-        raise ImportError(f"reading BVH takes needs footsee.io.bvh: {e}") from e
-    return read_bvh
-
 
 def _load_source(ref: TakeRef, skeletons: dict) -> Motion:
     if ref.kind == "amc":
@@ -124,7 +118,7 @@ def _load_source(ref: TakeRef, skeletons: dict) -> Motion:
             skeletons[ref.skeleton] = sk
         return read_amc(ref.path, sk, rate=ref.rate or DEFAULT_AMC_RATE, performer=ref.performer)
     if ref.kind == "bvh":
-        return _read_bvh()(ref.path).with_(performer=ref.performer)
+        return read_bvh(ref.path).with_(performer=ref.performer)
     raise ValueError(f"unknown take kind {ref.kind!r}")
 
 
@@ -155,21 +149,15 @@ def iter_takes(folder_or_refs, common: bool = True, progress: bool = True, feet:
     if feet not in ("performer", "take"):
         raise ValueError(f"feet must be 'performer' or 'take', got {feet!r}")
     refs = find_takes(folder_or_refs) if isinstance(folder_or_refs, (str, Path)) else list(folder_or_refs)
-    bar = None
-    if progress:
-        try:
-            from tqdm.auto import tqdm
+    from tqdm.auto import tqdm
 
-            bar = tqdm(total=len(refs), desc="mocap takes", unit="take")
-        except ImportError:  # pragma: no cover
-            bar = None
+    bar = tqdm(total=len(refs), desc="mocap takes", unit="take", disable=not progress)
     skeletons: dict = {}
     try:
         if not common or feet == "take":
             for ref in refs:
                 yield load_take(ref, common=common, skeletons=skeletons)
-                if bar is not None:
-                    bar.update()
+                bar.update()
             return
         from ..retarget import to_common_pooled
 
@@ -180,12 +168,10 @@ def iter_takes(folder_or_refs, common: bool = True, progress: bool = True, feet:
             sources = []
             for ref in group:
                 sources.append(_load_source(ref, skeletons))
-                if bar is not None:
-                    bar.update()
+                bar.update()
             yield from to_common_pooled(sources, group[0].source)
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
 
 
 def load_takes(folder_or_refs, common: bool = True, progress: bool = True, feet: str = "performer") -> list[Motion]:

@@ -299,17 +299,12 @@ def ensure_default(out: str | Path | None = None, rebuild: bool = False, progres
                 return paths
         except json.JSONDecodeError:
             pass
-    try:
-        from tqdm.auto import tqdm
-    except ImportError:  # pragma: no cover
-        tqdm = None
-    bar = tqdm(total=len(builders), desc="building default data", disable=not progress) if tqdm else None
-    for name, build in builders.items():
-        build().save(paths[name])
-        if bar:
+    from tqdm.auto import tqdm
+
+    with tqdm(total=len(builders), desc="building default data", disable=not progress) as bar:
+        for name, build in builders.items():
+            build().save(paths[name])
             bar.update(1)
-    if bar:
-        bar.close()
     from ..io.atomic import write_text
 
     write_text(manifest, json.dumps(want))  # last, atomically: a killed build leaves no manifest
