@@ -17,7 +17,7 @@ PYTEST_WORKERS ?= 2
 
 help:
 	@echo "make demo    - set up .venv, build the default data, run the full demo"
-	@echo "make test    - set up .venv, run the whole test suite (notebooks included)"
+	@echo "make test    - set up .venv, run the whole test suite (notebooks and doctests included)"
 	@echo "make figures - regenerate figures/"
 	@echo "make figures-real - regenerate the tables on the shared real data (~10 min)"
 	@echo "make bench   - print the benchmark figures"
@@ -59,10 +59,10 @@ demo: setup
 	$(PY) -m footsee.cli demo
 
 test: setup
-	$(PY) -m pytest -n $(PYTEST_WORKERS) --dist loadfile tests notebooks --nbmake -p no:cacheprovider
+	$(PY) -m pytest -n $(PYTEST_WORKERS) --dist loadfile tests notebooks footsee --nbmake --doctest-modules -p no:cacheprovider
 
 test-fast: setup
-	$(PY) -m pytest -n $(PYTEST_WORKERS) tests -m "not slow"
+	$(PY) -m pytest -n $(PYTEST_WORKERS) tests footsee --doctest-modules -m "not slow"
 
 # The long robustness run: FUZZ_EXAMPLES mutated inputs per reader, FUZZ_KILLS killed saves; prints the counts.
 FUZZ_EXAMPLES ?= 10000
