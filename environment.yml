@@ -11,17 +11,19 @@ dependencies:
   - pandas>=2.1
   - matplotlib>=3.8
   - ipywidgets>=8.1
+  - ipython>=8
   - pyvista>=0.43
   - emcee>=3.1
-  - scikit-image>=0.22
   - scikit-learn>=1.4  # the experiments extra (classifier ceilings)
+  - scikit-image>=0.22  # the test and experiments extras (reference Hu moments)
   - tqdm>=4.66
-  - imageio>=2.31
+  - imageio>=2.31  # the test extra (reads the written MP4 back)
   - imageio-ffmpeg>=0.4.9
   - pillow>=10
   - pytest>=8
   - pytest-xdist>=3.5
   - hypothesis>=6.100
+  - pytables>=3.9  # the data extra (the SpeedPP2DS HDF5 files)
   - ipykernel>=6.29
   - pip
   - pip:

@@ -84,7 +84,7 @@ def test_mp4_is_written_and_reads_back(tmp_path):
     data = out.read_bytes()
     assert len(data) > 1000
     assert data[4:8] == b"ftyp"  # an ISO base media (MP4) file
-    iio = pytest.importorskip("imageio.v2")
+    import imageio.v2 as iio  # the test extra
     reader = iio.get_reader(str(out), "ffmpeg")
     try:
         assert reader.count_frames() == 15  # 0.5 s at 30 fps

@@ -181,7 +181,7 @@ def read_speedpp2ds(subject: int, trial: int, pitch: float = SPEEDPP2DS_PITCH, *
     _check_subject(subject)
     if not (isinstance(trial, (int, np.integer)) and 0 <= int(trial) < N_TRIALS):
         raise ValidationError(f"SpeedPP2DS trial must be an integer 0..{N_TRIALS - 1}, got {trial!r}")
-    import tables  # optional dependency, present with jiku-data
+    import tables  # the data extra (with jiku-data)
 
     path = speedpp2ds_dir() / "data_y" / f"subj{int(subject):03d}.h5"
     node = f"/img{int(trial):03d}"
