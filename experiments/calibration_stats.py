@@ -65,28 +65,13 @@ from footsee.calibration import (  # noqa: E402
     simulate_statistics,
 )
 from footsee.paths import PROJECT_ROOT, shared_path  # noqa: E402
+from footsee.runs import stance_runs  # noqa: E402
 
 FSCAN_LEFT = ("pressure", "footpress_fscan", "FrasP01L.asf")
 MUN104_LEFT = ("pressure", "mun104_template", "MUN104L.csv")
-#: A stance: consecutive frames whose total load exceeds this fraction of the recording's peak.
-LOAD_FRACTION = 0.05
 #: Times (fraction of stance) of the recorded force and COP knots.
 KNOT_TIMES = np.linspace(0.0, 1.0, 11)
 ALL_STATS = STAT_NAMES + EXTRA_STAT_NAMES
-
-
-def stance_runs(total: np.ndarray, fraction: float = LOAD_FRACTION, min_frames: int = 5) -> list[slice]:
-    """Complete stance phases: runs above ``fraction`` of the peak load, not touching either end."""
-    on = np.asarray(total, dtype=float) > fraction * float(np.max(total))
-    runs, start = [], None
-    for i, v in enumerate(np.append(on, False)):
-        if v and start is None:
-            start = i
-        elif not v and start is not None:
-            if start > 0 and i < on.size and i - start >= min_frames:
-                runs.append(slice(start, i))
-            start = None
-    return runs
 
 
 def _stats(peak, pitch) -> dict:

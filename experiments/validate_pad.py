@@ -139,6 +139,7 @@ if str(_ROOT) not in sys.path:
 
 from footsee.paths import PROJECT_ROOT, shared_path  # noqa: E402
 from footsee.pressure import PadSpec  # noqa: E402
+from footsee.runs import stance_runs  # noqa: E402
 from footsee.synth.pad_model import PadModelParams, foot_tracks, simulate_pad  # noqa: E402
 
 FSCAN_LEFT = ("pressure", "footpress_fscan", "FrasP01L.asf")
@@ -152,9 +153,6 @@ BANDAI_WALK = ("mocap", "bandai", "dataset-1_walk_normal_001.bvh")
 #: Contact: a sensel whose pressure exceeds this fraction of the stance's peak
 #: pressure (unit-free; also above F-Scan's own noise threshold of ~18 kPa).
 CONTACT_FRACTION = 0.05
-#: A stance: consecutive frames whose total force exceeds this fraction of the
-#: recording's peak force.
-LOAD_FRACTION = 0.05
 #: Regions along the foot's long axis, as fractions of foot length from the heel.
 HEEL_END, MIDFOOT_END = 0.30, 0.60
 
@@ -162,24 +160,6 @@ HEEL_END, MIDFOOT_END = 0.30, 0.60
 # ---------------------------------------------------------------------------
 # Metrics
 # ---------------------------------------------------------------------------
-
-def stance_runs(force: np.ndarray, fraction: float = LOAD_FRACTION, min_frames: int = 5) -> list[slice]:
-    """Complete stance phases: runs of frames with force above ``fraction`` of the peak.
-
-    Runs touching the first or last frame are incomplete and dropped.
-    """
-    f = np.asarray(force, dtype=float)
-    on = f > fraction * f.max()
-    runs, start = [], None
-    for i, v in enumerate(np.append(on, False)):
-        if v and start is None:
-            start = i
-        elif not v and start is not None:
-            if start > 0 and i < f.size and i - start >= min_frames:
-                runs.append(slice(start, i))
-            start = None
-    return runs
-
 
 def _foot_axes(mask: np.ndarray, pitch: tuple[float, float]):
     """Centroid, unit major/minor axes (metres, (row, col) components) of a binary footprint."""
@@ -495,7 +475,7 @@ def plate_stance(values: np.ndarray) -> np.ndarray:
     A plate trial (SpeedPP2DS) starts and ends with the contact itself, unlike
     a continuous in-shoe recording, so it is framed by one unloaded frame on
     each side before :func:`stance_runs` (which drops runs touching the ends)
-    applies the same :data:`LOAD_FRACTION` rule as for F-Scan and the
+    applies the same :data:`footsee.runs.STANCE_FRACTION` rule as for F-Scan and the
     simulation. Returns the longest run's frames.
 
     Raises

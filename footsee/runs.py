@@ -2,7 +2,8 @@
 
 One helper for every place that looks for stretches: the labelling tool's
 suggestions (activity above the threshold, §5), the footwork frames of Fig. 3
-(single support), the player's timeline.
+(single support), the player's timeline, the stance phases of a pressure
+recording (the pad validation, the calibration statistics).
 """
 
 from __future__ import annotations
@@ -11,7 +12,10 @@ import numpy as np
 
 from .errors import ValidationError
 
-__all__ = ["true_runs", "active_runs"]
+__all__ = ["true_runs", "active_runs", "stance_runs", "STANCE_FRACTION"]
+
+#: A stance: consecutive frames whose total force exceeds this fraction of the recording's peak force.
+STANCE_FRACTION = 0.05
 
 
 def true_runs(mask) -> list[tuple[int, int]]:
@@ -53,3 +57,18 @@ def active_runs(activity, threshold: float, padding: int = 0, min_length: int = 
         else:
             out.append((a, b))
     return out
+
+
+def stance_runs(force, fraction: float = STANCE_FRACTION, min_frames: int = 5) -> list[slice]:
+    """Complete stance phases: runs of at least ``min_frames`` frames whose force exceeds ``fraction`` of the peak.
+
+    Runs touching the first or the last frame are incomplete and dropped.
+
+    >>> stance_runs([0, 0, 4, 9, 8, 0, 1, 0], min_frames=2)
+    [slice(2, 5, None)]
+    >>> stance_runs([9, 9, 0, 5, 5, 0, 7, 7], min_frames=2)
+    [slice(3, 5, None)]
+    """
+    f = np.asarray(force, dtype=float).ravel()
+    on = f > fraction * f.max()
+    return [slice(a, b) for a, b in true_runs(on) if a > 0 and b < f.size and b - a >= min_frames]
