@@ -10,7 +10,7 @@ Three data types:
 * :class:`PressureField` -- real-valued pressure in kPa on any grid, pitch and
   rate: what real recordings (Tekscan, plates) hold.
 
-Orientation (DESIGN.md): row 0 is the front edge (the side the user faces),
+Orientation (``docs/viz.md``, frames and clocks): row 0 is the front edge (the side the user faces),
 column 0 the user's left edge. Sensel ``(r, c)`` has its centre at
 ``x = x0 + ((cols-1)/2 - c) * pitch`` and ``z = z0 + ((rows-1)/2 - r) * pitch``
 in the world (Y up, the user faces +Z, +X is the user's left).

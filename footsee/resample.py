@@ -171,7 +171,8 @@ def resample_rate(field: PressureField, rate: float, method: str = "auto") -> Pr
     ----------
     field
         The recording; frame ``i`` covers ``[t_i, t_{i+1})`` (the last one
-        ``1 / field.rate``), the pad-frame convention of DESIGN.md.
+        ``1 / field.rate``), the pad-frame convention
+        (``docs/recognition.md``, clocks and latency).
     rate
         Target frame rate (Hz).
     method

@@ -202,7 +202,7 @@ def test_bandai_takes_load_plausibly(bandai_dir):
         # stature from the leg (thigh + shank = 0.491 H, Winter 2009): a human adult
         leg = sk.bone_lengths()[[sk.index("LowerLeg_L"), sk.index("Foot_L")]].sum()
         assert 1.5 < leg / 0.491 < 1.9
-        # left is +X in the first frame (DESIGN.md: +X is the avatar's left)
+        # left is +X in the first frame (the world convention: +X is the avatar's left)
         assert pos[0, sk.index("UpperLeg_L"), 0] > pos[0, sk.index("UpperLeg_R"), 0]
         hips = pos[:, sk.index("Hips")]
         speed = np.linalg.norm(np.diff(hips, axis=0), axis=1) * m.rate
