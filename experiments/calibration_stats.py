@@ -167,7 +167,7 @@ def speedpp2ds_statistics() -> dict | None:
 def simulator_check() -> dict | None:
     """The full simulator's statistics on the Bandai walk at default parameters (validate_pad's stances)."""
     try:
-        from experiments.validate_pad import simulated_stances
+        from experiments.pad_stances import simulated_stances
         sim = simulated_stances()
     except Exception as e:  # the check is optional: missing data or a changed helper script
         return {"unavailable": f"{type(e).__name__}: {e}"}

@@ -11,7 +11,7 @@ saturated) measured on
 * the real F-Scan walk (``FrasP01L.asf``, in-shoe, 5.08 mm, kPa) regridded
   onto the paper's 12.7 mm sensels (area-weighted, averaged over 4 x 4 grid
   offsets) and read with the paper pad's calibration at its own 31.25 Hz;
-* the simulated Bandai walk (:func:`experiments.validate_pad.simulated_stances`
+* the simulated Bandai walk (:func:`experiments.pad_stances.simulated_stances`
   on virtual plates) at 5.08 mm and 12.7 mm: heel and forefoot peak pressures
   (kPa) against F-Scan's, the check that the simulator's kPa are real ones, on
   which a calibration in kPa relies.
@@ -99,12 +99,12 @@ def fscan_on_pad(spec: PadSpec = PAPER_PAD, path=None, n_offsets: int = N_OFFSET
 def regional_peaks(stances, to_pitch: float | None = None, n_offsets: int = N_OFFSETS) -> dict[str, np.ndarray]:
     """Heel and forefoot peak pressure (kPa) of each stance, optionally regridded to ``to_pitch``.
 
-    ``stances`` is an :class:`experiments.validate_pad.Stances`; the regions are
-    those of :func:`experiments.validate_pad.footprint_metrics` (heel: the rear
+    ``stances`` is an :class:`experiments.pad_stances.Stances`; the regions are
+    those of :func:`experiments.footprint_metrics.footprint_metrics` (heel: the rear
     30 % of the footprint, forefoot: from 60 %). Regridded peaks are the mean
     over ``n_offsets`` x ``n_offsets`` grid offsets.
     """
-    from experiments.validate_pad import footprint_metrics
+    from experiments.footprint_metrics import footprint_metrics
 
     heel, fore = [], []
     for st in stances.stances:
@@ -133,9 +133,8 @@ def _row(name, source, spec, use, peak_kpa, note) -> dict:
 
 def walking_rows(spec: PadSpec = PAPER_PAD) -> list[dict]:
     """The F-Scan walk on the pad, and heel / forefoot peaks of F-Scan and the simulated walk."""
-    from experiments.validate_pad import fscan_stances, simulated_stances
-
-    from experiments.validate_pad import stance_runs
+    from experiments.pad_stances import fscan_stances, simulated_stances
+    from footsee.runs import stance_runs
 
     seqs = fscan_on_pad(spec)
     stances = [(r.start, r.stop) for r in stance_runs(spec.to_kpa(seqs[0].frames).sum(axis=(1, 2)))]

@@ -95,7 +95,7 @@ def fscan_on_pad(fscan_dir):
 def test_real_walk_on_the_pad_saturates_few_sensels_and_reaches_the_top(fscan_on_pad):
     """Walking is not FootSee's repertoire, but a real walk through the pad's calibration saturates
     fewer than 1 % of its loaded sensels, while its stance peaks reach the top of the range."""
-    from experiments.validate_pad import stance_runs
+    from footsee.runs import stance_runs
 
     force = PAPER_PAD.to_kpa(fscan_on_pad[0].frames).sum(axis=(1, 2))
     stances = [(r.start, r.stop) for r in stance_runs(force)]
@@ -108,7 +108,7 @@ def test_real_walk_on_the_pad_saturates_few_sensels_and_reaches_the_top(fscan_on
 
 @pytest.fixture(scope="module")
 def walk_peaks(fscan_dir, bandai_dir):
-    from experiments.validate_pad import fscan_stances, simulated_stances, walk_motion
+    from experiments.pad_stances import fscan_stances, simulated_stances, walk_motion
 
     real = fscan_stances(fscan_dir / "FrasP01L.asf")
     sim = simulated_stances(walk_motion(bandai_dir / "dataset-1_walk_normal_001.bvh"))

@@ -3,7 +3,8 @@
 Walking: the Bandai walk (retargeted, simulated on a virtual 5.08 mm plate
 under each stance foot) against the real F-Scan left recording (5 stances)
 and the MUN104 template, with the unit-free metrics of
-``experiments/validate_pad.py``. Each metric's tolerance is computed there
+``experiments/validate_pad.py`` (measured by ``experiments/footprint_metrics.py`` on the stances of
+``experiments/pad_stances.py``). Each metric's tolerance is computed there
 from the *real* data (range +- 20 % of the real median) united with a
 literature range -- never from the simulated values. Every metric's test
 asserts the simulated value inside that range.
@@ -28,31 +29,22 @@ mean frequency ~0.2-0.6 Hz).
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
 from footsee.io.jiku import jiku_available
 from footsee.motion import Motion
-from footsee.paths import PROJECT_ROOT
 from footsee.pressure import PAPER_PAD
 from footsee.skeleton import common_skeleton
 from footsee.synth.anthropometry import center_of_mass
+from footsee.runs import stance_runs
 from footsee.synth.pad_model import PadModelParams, PadPlacement, simulate_pad
 
-
-def _load_validate():
-    spec = importlib.util.spec_from_file_location("validate_pad", PROJECT_ROOT / "experiments" / "validate_pad.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("validate_pad", mod)  # dataclasses look their module up
-    spec.loader.exec_module(mod)
-    return mod
+from experiments import footprint_metrics as M, pad_stances as S, validate_pad as V
 
 
-V = _load_validate()
+
 
 # Every metric is asserted inside its range; none is a known miss. Measured
 # (figures/pad_validation.csv) against the barefoot SpeedPP2DS reference: hu1
@@ -68,9 +60,9 @@ NEEDS_JIKU = "optional package jiku-data (pip install jiku-data) not installed: 
 
 @pytest.fixture(scope="module")
 def sources(fscan_dir, mun104_dir, bandai_dir):
-    real = V.fscan_stances(fscan_dir / "FrasP01L.asf")
-    mun = V.mun104_peak(mun104_dir / "MUN104L.csv")
-    sim = V.simulated_stances(V.walk_motion(bandai_dir / "dataset-1_walk_normal_001.bvh"))
+    real = S.fscan_stances(fscan_dir / "FrasP01L.asf")
+    mun = S.mun104_peak(mun104_dir / "MUN104L.csv")
+    sim = S.simulated_stances(S.walk_motion(bandai_dir / "dataset-1_walk_normal_001.bvh"))
     assert len(real.stances) == 5
     assert len(sim.stances) >= 6  # both feet, several steps
     return real, mun, sim
@@ -80,7 +72,7 @@ def sources(fscan_dir, mun104_dir, bandai_dir):
 def barefoot():
     if not jiku_available():
         pytest.skip(NEEDS_JIKU)
-    return V.speedpp2ds_stances()
+    return S.speedpp2ds_stances()
 
 
 @pytest.fixture(scope="module")
@@ -115,7 +107,7 @@ def test_footprint_shape_within_barefoot_range(table_barefoot, barefoot, metric)
     row = table_barefoot[metric]
     assert row["reference"].split(" (")[0] == "SpeedPP2DS barefoot"
     # the range is the tolerance rule applied to the subject medians, nothing else
-    med = V.subject_medians(barefoot.metrics(), barefoot.groups, metric)
+    med = S.subject_medians(barefoot.metrics(), barefoot.groups, metric)
     assert sorted(med) == list(range(10))
     lo, hi, _ = V.tolerance(metric, list(med.values()))
     assert row["tolerance"] == f"{lo:.3g}..{hi:.3g}"
@@ -152,7 +144,7 @@ def test_tolerances_come_from_real_data_only(table):
 def test_real_fscan_reference_is_what_the_literature_says(fscan_dir):
     # guards the reference itself: F-Scan stances last 0.6-0.8 s, have two force
     # peaks and a valley, and roll from the heel to the forefoot
-    real = V.fscan_stances(fscan_dir / "FrasP01L.asf")
+    real = S.fscan_stances(fscan_dir / "FrasP01L.asf")
     for m in real.metrics():
         assert 0.6 < m["stance_s"] < 0.8
         assert m["peak1_time"] < m["valley_time"] < m["peak2_time"]
@@ -182,10 +174,10 @@ def _hu12(var_r, var_c, area):
 
 def test_barefoot_reference_on_a_known_footprint():
     v = _plate_trial()
-    assert V.stance_runs(v.sum(axis=(1, 2))) == []  # a continuous-recording rule would drop the trial
-    st = V.plate_stance(v)
+    assert stance_runs(v.sum(axis=(1, 2))) == []  # a continuous-recording rule would drop the trial
+    st = S.plate_stance(v)
     assert st.shape[0] == 41 and np.array_equal(st, v)  # framing keeps the first and the last frame
-    m = V.stance_metrics(st, (0.00508, 0.00508), 500.0)
+    m = M.stance_metrics(st, (0.00508, 0.00508), 500.0)
     assert m["stance_s"] == pytest.approx(41 / 500)
     # discrete variance of n pixels in a row: (n^2 - 1) / 12; two blocks 30 apart add (30/2)^2
     block = (10 ** 2 - 1) / 12
@@ -194,9 +186,9 @@ def test_barefoot_reference_on_a_known_footprint():
     hu1p, hu2p = _hu12((40 ** 2 - 1) / 12, block, 400)  # peak: the whole 40 x 10 rectangle
     assert (m["hu1_peak"], m["hu2_peak"]) == pytest.approx((hu1p, hu2p), rel=1e-9)
     # per subject, then over subjects: subject 0's median is its two split stances' value
-    mid_only = V.stance_metrics(V.plate_stance(np.repeat(v[:1], 9, axis=0)), (0.00508, 0.00508), 500.0)
+    mid_only = M.stance_metrics(S.plate_stance(np.repeat(v[:1], 9, axis=0)), (0.00508, 0.00508), 500.0)
     assert mid_only["hu1"] == pytest.approx(hu1p, rel=1e-9)
-    med = V.subject_medians([m, mid_only, m, mid_only], [0, 1, 0, 0], "hu1")
+    med = S.subject_medians([m, mid_only, m, mid_only], [0, 1, 0, 0], "hu1")
     assert med == pytest.approx({0: hu1, 1: hu1p})
     lo, hi, _ = V.tolerance("hu1", list(med.values()))
     half = V.REAL_MARGIN * 0.5 * (hu1 + hu1p)
@@ -211,8 +203,8 @@ def test_speedpp2ds_pitch_is_regridded_to_the_plate():
     from footsee.resample import resample_grid
     fine = resample_grid(v, 0.01016, 0.00508)
     assert fine.shape == (30, 60, 24)
-    a = V.stance_metrics(V.plate_stance(v), (0.01016, 0.01016), 500.0)
-    b = V.stance_metrics(V.plate_stance(fine), (0.00508, 0.00508), 500.0)
+    a = M.stance_metrics(S.plate_stance(v), (0.01016, 0.01016), 500.0)
+    b = M.stance_metrics(S.plate_stance(fine), (0.00508, 0.00508), 500.0)
     assert b["length"] == pytest.approx(a["length"]) and b["width"] == pytest.approx(a["width"])
     assert b["hu1"] == pytest.approx(a["hu1"], rel=0.01)
 
@@ -221,11 +213,11 @@ def test_speedpp2ds_barefoot_stances_are_sensible(barefoot):
     # the reference itself: one stance in each of the 20 normal-speed trials of the 10 subjects,
     # lasting as a stance at 1.2-1.6 m/s does (~0.5-0.75 s), rolling from the heel to the forefoot
     from footsee.io.jiku import read_speedpp2ds, speedpp2ds_trials
-    assert barefoot.rate == 500.0 and barefoot.pitch == (V.SIM_PITCH, V.SIM_PITCH)
+    assert barefoot.rate == 500.0 and barefoot.pitch == (S.SIM_PITCH, S.SIM_PITCH)
     assert np.bincount(barefoot.groups).tolist() == [20] * 10
     # at the assumed 5.08 mm the regridding onto the 5.08 mm plate is an identity
-    first = next(t["trial"] for t in speedpp2ds_trials(0) if t["condition"] == V.SPEEDPP2DS_CONDITION)
-    assert np.allclose(barefoot.stances[0], V.plate_stance(read_speedpp2ds(0, first).values))
+    first = next(t["trial"] for t in speedpp2ds_trials(0) if t["condition"] == S.SPEEDPP2DS_CONDITION)
+    assert np.allclose(barefoot.stances[0], S.plate_stance(read_speedpp2ds(0, first).values))
     for m in barefoot.metrics():
         assert 0.45 < m["stance_s"] < 0.8
         assert m["cop_start"] < 0.2 and m["cop_end"] > 0.7
@@ -237,7 +229,7 @@ def test_metrics_on_a_hand_made_footprint():
     # a rectangle 40 x 10 sensels: area ratio 1, heel/forefoot/midfoot equal
     img = np.zeros((50, 20))
     img[5:45, 5:15] = 1.0
-    fm = V.footprint_metrics(img, (0.005, 0.005))
+    fm = M.footprint_metrics(img, (0.005, 0.005))
     assert fm["length"] == pytest.approx(0.2) and fm["width"] == pytest.approx(0.05)
     assert fm["area_ratio"] == pytest.approx(1.0)
     assert fm["midfoot_heel_ratio"] == pytest.approx(1.0) and fm["rank_ok"] == 0.0
@@ -249,7 +241,7 @@ def test_metrics_on_a_hand_made_footprint():
     for t in range(T):
         r = int(round(44 - t * 39 / (T - 1)))
         v[t, r - 1:r + 1, 5:15] = 1.0
-    m = V.stance_metrics(v, (0.005, 0.005), 20.0)
+    m = M.stance_metrics(v, (0.005, 0.005), 20.0)
     assert m["stance_s"] == pytest.approx(1.0)
     assert m["cop_start"] < 0.05 and m["cop_end"] > 0.95
     assert m["cop_mid_time"] == pytest.approx(0.5, abs=0.06)
@@ -290,7 +282,7 @@ def _rect_foot(mid_width=5, mid_cols=None, toes="gap"):
 
 
 def _arch(mask, pitch=P5, axis=TOWARD_ROW_0):
-    return V.arch_indices(mask, pitch, np.zeros(2), axis)
+    return M.arch_indices(mask, pitch, np.zeros(2), axis)
 
 
 @pytest.mark.parametrize("toes", ["gap", "neck", None])
@@ -362,7 +354,7 @@ def test_arch_index_of_a_turned_foot_through_footprint_metrics(deg):
     # the (symmetric) print is the foot axis, found whatever the turn
     t = np.deg2rad(deg)
     hint = np.array([70.0 - 7 * np.cos(t), 70.0 + 7 * np.sin(t)]) * 0.005  # in the heel
-    fm = V.footprint_metrics(_rotated_foot(deg).astype(float), P5, heel_hint=hint)
+    fm = M.footprint_metrics(_rotated_foot(deg).astype(float), P5, heel_hint=hint)
     exact = deg % 90 == 0
     # a turned grid samples the rectangles' edges: each tangent may sit up to
     # ~half a sensel outside the true edge, which moves the thirds' lines
@@ -382,7 +374,7 @@ def test_arch_index_is_the_same_function_for_every_stance():
     v[22:, :25] = mask[:25] * 3.0
     expect = _arch(mask)
     for st in (v, v[:, ::-1]):
-        m = V.stance_metrics(V.plate_stance(st), P5, 100.0)
+        m = M.stance_metrics(S.plate_stance(st), P5, 100.0)
         for k in ("arch_index", "chippaux_smirak", "toe_fraction"):
             assert m[k] == pytest.approx(expect[k], rel=1e-12), k
     assert expect["arch_index"] == pytest.approx(75 / 435)
@@ -407,7 +399,7 @@ def _check_toe_rule(src, min_found):
 
 @pytest.mark.shared
 def test_toe_rule_on_real_in_shoe_prints(fscan_dir):
-    _check_toe_rule(V.fscan_stances(fscan_dir / "FrasP01L.asf"), 1.0)
+    _check_toe_rule(S.fscan_stances(fscan_dir / "FrasP01L.asf"), 1.0)
 
 
 def test_toe_rule_on_real_barefoot_prints(barefoot):
@@ -419,7 +411,7 @@ def test_toe_rule_on_real_barefoot_prints(barefoot):
 def test_arch_rows_can_fail_and_report_the_literature(table_barefoot, barefoot, metric):
     row = table_barefoot[metric]
     lo, hi = (float(x) for x in row["tolerance"].split(".."))
-    med = V.subject_medians(barefoot.metrics(), barefoot.groups, metric)
+    med = S.subject_medians(barefoot.metrics(), barefoot.groups, metric)
     v = np.array(list(med.values()))
     m = V.REAL_MARGIN * np.median(v)
     # the module's rule, clipped to the index's floor 0 only

@@ -368,6 +368,19 @@ class Labeller(TakeScrubber):
             output=w.Output(),
         )
         self.controls = c
+        self._connect(c, opts)
+        self._refresh_marks()
+        self._redraw(view=True)
+        self._layout = w.VBox([
+            c.timeline, c.scrub, c.span,
+            w.HBox([c.type, c.side, c.extent]),
+            w.HBox([c.mark, c.suggest, c.marks, c.remove]),
+            w.HBox([c.path, c.save]), c.status, c.view, c.output,
+        ])
+        return self._layout
+
+    def _connect(self, c: LabellerControls, opts: dict) -> None:
+        """Wire the controls: the label dropdowns follow each other, sliders redraw, buttons act."""
 
         def on_type(change):
             sides = list(opts[change["new"]])
@@ -436,12 +449,3 @@ class Labeller(TakeScrubber):
         c.suggest.on_click(on_suggest)
         c.remove.on_click(on_remove)
         c.save.on_click(on_save)
-        self._refresh_marks()
-        self._redraw(view=True)
-        self._layout = w.VBox([
-            c.timeline, c.scrub, c.span,
-            w.HBox([c.type, c.side, c.extent]),
-            w.HBox([c.mark, c.suggest, c.marks, c.remove]),
-            w.HBox([c.path, c.save]), c.status, c.view, c.output,
-        ])
-        return self._layout
