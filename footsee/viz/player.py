@@ -74,13 +74,10 @@ def _on_main_thread(fn) -> None:
     outside a kernel ``fn`` runs on the calling thread and renders nothing
     (the next frame shown is rendered afresh).
     """
-    try:
-        from IPython import get_ipython
+    from IPython import get_ipython
 
-        kernel = getattr(get_ipython(), "kernel", None)
-        loop = getattr(kernel, "io_loop", None)
-    except ImportError:  # pragma: no cover
-        loop = None
+    kernel = getattr(get_ipython(), "kernel", None)
+    loop = getattr(kernel, "io_loop", None)
     if loop is not None:
         loop.add_callback(fn)
     else:
