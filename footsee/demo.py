@@ -33,18 +33,14 @@ def _log(msg: str) -> None:
 
 def run_demo(out: str | Path = "out/demo", data: str | Path | None = None, sessions: int | None = None,
              excerpt_seconds: float = 12.0) -> int:
+    """Run the demo into ``out``: the five stages in the module docstring; ``sessions`` limits the sessions used."""
     os.environ.setdefault("MPLBACKEND", "Agg")
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     import matplotlib
 
     matplotlib.use("Agg")
-    from tqdm.auto import tqdm
-
-    from . import controller as ctl
-    from .database import load_database
     from .evaluation import evaluate
-    from .pipeline import evaluate_sessions, model_from_database
-    from .synth.sessions import ensure_default
+    from .pipeline import model_from_database
 
     t_start = time.perf_counter()
     out = Path(out)
@@ -53,16 +49,8 @@ def run_demo(out: str | Path = "out/demo", data: str | Path | None = None, sessi
 
     t = time.perf_counter()
     _log("1/5 default database and sessions (built once, then cached under data/default)")
-    paths = ensure_default(data)
-    db = load_database(paths["db"])
-    names = [k for k in sorted(paths) if k.startswith("session_")]
-    if sessions is not None:
-        names = names[:sessions]
-    sess = [load_database(paths[k]) for k in names]
+    paths, db, sess = _load_data(data, sessions)
     timings["data"] = time.perf_counter() - t
-    _log(f"    database: {len(db)} takes, {db.duration / 60:.1f} min, {sum(db.counts().values())} actions; "
-         f"sessions of another performer: {len(sess)}, {sum(s.duration for s in sess) / 60:.1f} min, "
-         f"{sum(len(s.takes[0].actions) for s in sess)} actions")
 
     t = time.perf_counter()
     _log("2/5 recognition model from the database")
@@ -71,15 +59,78 @@ def run_demo(out: str | Path = "out/demo", data: str | Path | None = None, sessi
 
     t = time.perf_counter()
     _log("3/5 the online controller over the test sessions (12 Hz in, 60 Hz out)")
+    runs = _run_controller(db, model, sess)
+    timings["controller"] = time.perf_counter() - t
+    ev = evaluate([(name, _events(run), take.segments) for name, run, take in runs], params=model.params)
+    _print_recognition(ev)
+    t = time.perf_counter()
+    same_sess, same_ev = _same_performer(paths, model, sessions)
+    timings["same_performer"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    _log("\n4/5 figures")
+    written = list(_figures(out, db, model, runs, ev))
+    timings["figures"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    _log("5/5 animation of a session excerpt, avatar BVH, decision logs")
+    name, run, take = runs[0]
+    written += _animation(out, db, run, take, excerpt_seconds)
+    written += _write_logs(out, runs)
+    timings["animation_and_logs"] = time.perf_counter() - t
+
+    summary = {
+        "recognition": ev.to_dict(),
+        "recognition_same_performer": same_ev.to_dict(),
+        "database": {"takes": len(db), "minutes": db.duration / 60, "actions": db.counts()},
+        "sessions": _session_sizes(sess),
+        "same_performer_sessions": _session_sizes(same_sess),
+        "latency": {name: _latency(run) for name, run, _ in runs},
+        "controller_gaps": {name: len(run.gaps) for name, run, _ in runs},
+        "timings_s": timings,
+        "files": [str(p.relative_to(out)) for p in written],
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_jsonable))
+    total = time.perf_counter() - t_start
+    _log(f"\nwrote {len(written) + 1} files to {out}/ in {total:.1f} s:")
+    for p in written + [out / "summary.json"]:
+        _log(f"  {p.relative_to(out)}")
+    return 0
+
+
+def _load_data(data, sessions: int | None):
+    """The default data's paths, its database and the first ``sessions`` test sessions of the other performer."""
+    from .database import load_database
+    from .synth.sessions import ensure_default
+
+    paths = ensure_default(data)
+    db = load_database(paths["db"])
+    names = [k for k in sorted(paths) if k.startswith("session_")]
+    if sessions is not None:
+        names = names[:sessions]
+    sess = [load_database(paths[k]) for k in names]
+    _log(f"    database: {len(db)} takes, {db.duration / 60:.1f} min, {sum(db.counts().values())} actions; "
+         f"sessions of another performer: {len(sess)}, {sum(s.duration for s in sess) / 60:.1f} min, "
+         f"{sum(len(s.takes[0].actions) for s in sess)} actions")
+    return paths, db, sess
+
+
+def _run_controller(db: Database, model, sess: list[Database]):
+    """The online controller over every session: ``(name, run, take)`` per session."""
+    from tqdm.auto import tqdm
+
+    from . import controller as ctl
+
     runs = []
     cparams = ctl.ControllerParams()
     for s in tqdm(sess, desc="sessions", unit="session"):
         take = s.takes[0]
         run = ctl.run(db, model, take.pressure.frames, cparams)
         runs.append((s.name, run, take))
-    timings["controller"] = time.perf_counter() - t
-    ev = evaluate([(name, _events(run), take.segments) for name, run, take in runs], params=model.params)
+    return runs
 
+
+def _print_recognition(ev) -> None:
     import pandas as pd
 
     _log("\nRecognition rate (§7): an action counts when the first decision carries the right type, side and extent")
@@ -91,29 +142,28 @@ def run_demo(out: str | Path = "out/demo", data: str | Path | None = None, sessi
         _log(ev.by_session().to_string())
     _log(f"\noverall: {ev.rate:.3f} ({ev.n_correct}/{ev.n}); false alarms in quiet standing: {ev.false_alarms}")
     _log("error kinds: " + ", ".join(f"{k}: {v}" for k, v in ev.errors().items()))
-    t = time.perf_counter()
+
+
+def _same_performer(paths: dict, model, sessions: int | None):
+    """The paper's protocol (§7): the recognizer over the sessions by the database's own performer."""
+    from .database import load_database
+    from .pipeline import evaluate_sessions
+
     same_names = [k for k in sorted(paths) if k.startswith("same_performer_")]
     if sessions is not None:
         same_names = same_names[:sessions]
     same_sess = [load_database(paths[k]) for k in same_names]
     same_ev = evaluate_sessions(model, same_sess)
-    timings["same_performer"] = time.perf_counter() - t
     _log(f"the paper's protocol (§7: {len(same_names)} sessions by the database's own performer, recognizer): "
          f"{same_ev.rate:.3f} ({same_ev.n_correct}/{same_ev.n}); false alarms: {same_ev.false_alarms}")
+    return same_sess, same_ev
 
-    t = time.perf_counter()
-    _log("\n4/5 figures")
-    written = []
-    figs = _figures(out, db, model, runs, ev)
-    written += figs
-    timings["figures"] = time.perf_counter() - t
 
-    t = time.perf_counter()
-    _log("5/5 animation of a session excerpt, avatar BVH, decision logs")
-    name, run, take = runs[0]
-    written += _animation(out, db, run, take, excerpt_seconds)
+def _write_logs(out: Path, runs) -> list[Path]:
+    """Each session's avatar motion as BVH and its decision log as CSV."""
     from .io.bvh import write_bvh
 
+    written = []
     for name, run, take in runs:
         p = out / f"avatar_{name}.bvh"
         write_bvh(run.motion(), p)
@@ -121,27 +171,11 @@ def run_demo(out: str | Path = "out/demo", data: str | Path | None = None, sessi
         p = out / f"decisions_{name}.csv"
         run.decision_table().to_csv(p, index=False)
         written.append(p)
-    timings["animation_and_logs"] = time.perf_counter() - t
+    return written
 
-    lat = {name: _latency(run) for name, run, _ in runs}
-    summary = {
-        "recognition": ev.to_dict(),
-        "recognition_same_performer": same_ev.to_dict(),
-        "database": {"takes": len(db), "minutes": db.duration / 60, "actions": db.counts()},
-        "sessions": {s.name: {"minutes": s.duration / 60, "actions": len(s.takes[0].actions)} for s in sess},
-        "same_performer_sessions": {s.name: {"minutes": s.duration / 60, "actions": len(s.takes[0].actions)}
-                                    for s in same_sess},
-        "latency": lat,
-        "controller_gaps": {name: len(run.gaps) for name, run, _ in runs},
-        "timings_s": timings,
-        "files": [str(p.relative_to(out)) for p in written],
-    }
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_jsonable))
-    total = time.perf_counter() - t_start
-    _log(f"\nwrote {len(written) + 1} files to {out}/ in {total:.1f} s:")
-    for p in written + [out / "summary.json"]:
-        _log(f"  {p.relative_to(out)}")
-    return 0
+
+def _session_sizes(sessions: list[Database]) -> dict:
+    return {s.name: {"minutes": s.duration / 60, "actions": len(s.takes[0].actions)} for s in sessions}
 
 
 def _events(run) -> list:
