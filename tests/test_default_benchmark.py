@@ -111,8 +111,8 @@ def test_same_performer_sessions_follow_the_papers_protocol(default_data, same_p
 
 def test_same_performer_reaches_the_papers_figure(same_result):
     """The paper's protocol (§7: test sessions by the database's performer), the default settings:
-    measured 0.85 (85/100), 3 false alarms. Two other seed sets for the four sessions (8201-8204,
-    8301-8304) measured 0.85 and 0.80."""
+    measured 0.84 (84/100), 3 false alarms. Two other seed sets for the four sessions (8201-8204,
+    8301-8304) measured 0.83 and 0.81."""
     print()
     print(same_result.by_class().to_string())
     print(f"same performer: rate {same_result.rate:.3f} over {same_result.n} actions; "
