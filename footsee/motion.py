@@ -15,6 +15,7 @@ from typing import Sequence
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from . import quat as _quat
 from .errors import ValidationError
 from .skeleton import Skeleton, forward_kinematics, site_positions
 
@@ -226,25 +227,12 @@ def decode_relative_root(relative: np.ndarray) -> np.ndarray:
 
 
 def slerp_rotations(rotations: Rotation, u: np.ndarray) -> Rotation:
-    """Per-joint slerp of ``(T, J)`` rotations at fractional frame indices ``u`` -> ``(len(u), J)``."""
-    u = np.asarray(u, dtype=float)
-    T = rotations.shape[0]
-    u = np.clip(u, 0.0, T - 1)
-    i0 = np.floor(u).astype(int)
-    i0 = np.minimum(i0, max(T - 2, 0))
-    i1 = np.minimum(i0 + 1, T - 1)
-    w = u - i0
-    q0 = rotations[i0].as_quat()  # (N, J, 4)
-    q1 = rotations[i1].as_quat()
-    # Shortest path: flip q1 where the dot product is negative.
-    dot = np.sum(q0 * q1, axis=-1, keepdims=True)
-    q1 = np.where(dot < 0, -q1, q1)
-    dot = np.abs(dot)
-    # Relative rotation q0^-1 q1 as a rotation vector, scaled by w.
-    r0 = Rotation.from_quat(q0)
-    rel = (r0.inv() * Rotation.from_quat(q1)).as_rotvec()
-    out = r0 * Rotation.from_rotvec(rel * w[:, None, None])
-    return out
+    """Per-joint slerp of ``(T, J)`` rotations at fractional frame indices ``u`` -> ``(len(u), J)``.
+
+    :func:`footsee.quat.interpolate_frames` (the project's one slerp) on the
+    rotations' quaternions: shortest arc, ``u`` clamped to ``[0, T - 1]``.
+    """
+    return Rotation.from_quat(_quat.interpolate_frames(rotations.as_quat(), u))
 
 
 def mirror_rotations(q: np.ndarray) -> np.ndarray:

@@ -12,11 +12,13 @@ Why not ``Rotation`` itself: building Rotation objects costs tens of
 microseconds a call whatever the batch size, and the online controller
 (:mod:`footsee.controller`) composes a handful of poses per pad frame while
 the AMC reader (:mod:`footsee.io.asf_amc`) composes whole takes at once;
-plain numpy is several times faster at both sizes (measured when this
-module was written: a product of ``(5, 22)`` batches 43 us against 211 us
-through ``Rotation``, of ``(240, 31)`` batches 0.32 ms against 2.1 ms).
-Use ``Rotation`` where its other features (Euler angles, slerp, means) are
-wanted; convert with ``Rotation.from_quat`` / ``.as_quat()``.
+plain numpy is several times faster at both sizes (a product of ``(5, 22)``
+batches 43 us against 211 us through ``Rotation``, of ``(240, 31)`` batches
+0.32 ms against 2.1 ms). The one slerp of the project (:func:`slerp`,
+:func:`interpolate_frames`) lives here, and the one forward kinematics
+(:func:`footsee.skeleton.fk_arrays`) builds on :func:`to_matrix`. Use
+``Rotation`` where its other features (Euler angles, means) are wanted;
+convert with ``Rotation.from_quat`` / ``.as_quat()``.
 
 This is a core module (numpy only), so data types, io adapters and
 algorithms may all use it.
@@ -42,7 +44,10 @@ __all__ = [
     "from_rotvec",
     "as_rotvec",
     "from_matrix",
+    "to_matrix",
     "sqrt",
+    "slerp",
+    "interpolate_frames",
 ]
 
 #: The identity rotation, xyzw.
@@ -205,3 +210,110 @@ def from_matrix(m) -> np.ndarray:
     q = np.where((k == 3)[..., None], qw, np.where((k == 0)[..., None], qx, np.where((k == 1)[..., None], qy, qz)))
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     return np.where(q[..., 3:4] < 0, -q, q)
+
+
+def _matrix_coefficients() -> np.ndarray:
+    """``(16, 9)``: each rotation-matrix entry as a combination of the products ``q_i q_j`` (i, j in x, y, z, w)."""
+    c = np.zeros((4, 4, 9))
+    x, y, z, w = range(4)
+    terms = {
+        0: [(x, x, 1), (y, y, -1), (z, z, -1), (w, w, 1)], 1: [(x, y, 2), (z, w, -2)], 2: [(x, z, 2), (y, w, 2)],
+        3: [(x, y, 2), (z, w, 2)], 4: [(x, x, -1), (y, y, 1), (z, z, -1), (w, w, 1)], 5: [(y, z, 2), (x, w, -2)],
+        6: [(x, z, 2), (y, w, -2)], 7: [(y, z, 2), (x, w, 2)], 8: [(x, x, -1), (y, y, -1), (z, z, 1), (w, w, 1)],
+    }
+    for entry, products in terms.items():
+        for i, j, k in products:
+            c[i, j, entry] = k
+    c = c.reshape(16, 9)
+    c.setflags(write=False)
+    return c
+
+
+_MATRIX = _matrix_coefficients()
+
+
+def to_matrix(q) -> np.ndarray:
+    """Rotation matrices ``(..., 3, 3)`` of unit quaternions ``(..., 4)``.
+
+    ``to_matrix(q) @ v`` equals ``rotate(q, v)``; equal to
+    ``Rotation.from_quat(q).as_matrix()`` for unit ``q``. Every entry is a
+    quadratic form of ``q`` (e.g. ``R_00 = x^2 - y^2 - z^2 + w^2``), so the
+    matrices are one outer product and one matrix product away: a few numpy
+    calls whatever the batch (a ``q`` of norm ``s`` gives ``s^2 R``).
+
+    >>> np.round(to_matrix(from_axis_angle([0.0, 0.0, 1.0], np.pi / 2)), 12) + 0.0
+    array([[ 0., -1.,  0.],
+           [ 1.,  0.,  0.],
+           [ 0.,  0.,  1.]])
+    """
+    q = np.asarray(q, dtype=float)
+    lead = q.shape[:-1]
+    qq = q[..., :, None] * q[..., None, :]
+    return (qq.reshape(lead + (16,)) @ _MATRIX).reshape(lead + (3, 3))
+
+
+#: Below this ``sin(theta)`` (half the angle between two quaternions) :func:`slerp` blends linearly.
+_SLERP_LINEAR = 1e-9
+
+
+def slerp(q0, q1, w) -> np.ndarray:
+    """Spherical linear interpolation from ``q0`` (``w = 0``) to ``q1`` (``w = 1``), along the shortest arc.
+
+    The project's one slerp: ``q0 exp(w log(q0^-1 q1))`` computed in the
+    closed form ``(sin((1-w) t) q0 + sin(w t) q1) / sin t`` (``t`` half the
+    angle between them, ``q1`` negated first where ``q0 . q1 < 0``), which
+    is equal to the exponential form and about three times cheaper in numpy
+    calls. Where ``sin t`` is below ``1e-9`` the two are blended linearly
+    (the closed form's limit). The result is renormalized.
+
+    Parameters
+    ----------
+    q0, q1
+        ``(..., 4)`` unit quaternions.
+    w
+        Weights broadcasting against ``q0.shape[:-1]`` (scalars, ``(N, 1)``
+        per frame, ...); values outside ``[0, 1]`` extrapolate.
+
+    Examples
+    --------
+    Halfway from the identity to a quarter turn about ``Y`` is an eighth turn:
+
+    >>> q = slerp(IDENTITY, from_axis_angle([0.0, 1.0, 0.0], np.pi / 2), 0.5)
+    >>> np.allclose(q, from_axis_angle([0.0, 1.0, 0.0], np.pi / 4))
+    True
+    """
+    q0 = np.asarray(q0, dtype=float)
+    q1 = np.asarray(q1, dtype=float)
+    w = np.asarray(w, dtype=float)[..., None]
+    d = np.sum(q0 * q1, axis=-1, keepdims=True)
+    q1 = np.where(d < 0.0, -q1, q1)
+    d = np.abs(d)
+    t = np.arccos(np.minimum(d, 1.0))
+    s = np.sin(t)
+    lin = s < _SLERP_LINEAR
+    s = np.where(lin, 1.0, s)
+    a = np.where(lin, 1.0 - w, np.sin((1.0 - w) * t) / s)
+    b = np.where(lin, w, np.sin(w * t) / s)
+    out = a * q0 + b * q1
+    return out / np.linalg.norm(out, axis=-1, keepdims=True)
+
+
+def interpolate_frames(quats, u) -> np.ndarray:
+    """Per-joint slerp of ``(T, J, 4)`` frames at fractional frame positions ``u`` ``(N,)`` -> ``(N, J, 4)``.
+
+    Position ``u`` lies between frames ``floor(u)`` and ``floor(u) + 1``
+    (clamped to ``[0, T - 1]``; the last frame is reached with weight 1 from
+    frame ``T - 2``), slerped with :func:`slerp`. Integer positions return
+    their frame (renormalized).
+
+    >>> frames = np.stack([IDENTITY, from_axis_angle([1.0, 0.0, 0.0], 0.2)])[:, None]
+    >>> np.allclose(interpolate_frames(frames, [0.5])[0, 0], from_axis_angle([1.0, 0.0, 0.0], 0.1))
+    True
+    """
+    q = np.asarray(quats, dtype=float)
+    T = q.shape[0]
+    u = np.clip(np.asarray(u, dtype=float), 0.0, T - 1)
+    i0 = np.minimum(np.floor(u).astype(int), max(T - 2, 0))
+    i1 = np.minimum(i0 + 1, T - 1)
+    w = (u - i0).reshape(u.shape + (1,) * (q.ndim - 2))
+    return slerp(q[i0], q[i1], w)

@@ -3,8 +3,10 @@
 A :class:`Skeleton` is a tree of joints (names, parents, rest offsets in the
 parent's frame, metres) plus *sites*: extra points fixed to a joint (the foot's
 heel, ball and toe tip, which the pad simulator needs). Forward kinematics is
-batched over any leading shape of frames and vectorized with
-``scipy.spatial.transform.Rotation`` (N-D rotation batches).
+written once, on plain xyzw arrays (:func:`fk_arrays`): batched over any
+leading shape of frames, one joint depth at a time, with the offsets applied
+as matrix products; :func:`forward_kinematics` is its
+``scipy.spatial.transform.Rotation`` face.
 
 The paper's skeleton (§4.1) has 21 joints of 3 DOF, root at the base of the
 spine: pelvis, spine, chest, neck, head; per side hip, knee, ankle, toe,
@@ -19,10 +21,12 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from . import quat as _quat
 from .errors import ValidationError
 
 __all__ = [
@@ -30,6 +34,7 @@ __all__ = [
     "FootGeometry",
     "Skeleton",
     "forward_kinematics",
+    "fk_arrays",
     "common_skeleton",
     "COMMON_JOINTS",
     "SIDES",
@@ -278,8 +283,131 @@ def _side(side: str) -> str:
     raise ValueError(f"side must be 'left' or 'right', got {side!r}")
 
 
+@lru_cache(maxsize=64)
+def _fk_plan(parents: tuple[int, ...], joints: tuple[int, ...] | None):
+    """What FK must visit for ``joints`` (ancestors included), precomputed once per skeleton and request.
+
+    Returns ``(needed, levels, inner, where)``: ``needed`` the joint indices
+    visited (root first, parents before children); ``levels`` one
+    ``(children, parents, inner_children, their_parents)`` tuple of index
+    arrays into ``needed`` per depth (``inner_children``: the children that
+    are themselves parents of a visited joint, whose world rotation is
+    needed); ``inner`` those joints as a mask; ``where`` the rows of
+    ``joints`` in ``needed`` (None for all joints).
+    """
+    J = len(parents)
+    keep = np.zeros(J, dtype=bool)
+    for j in (range(J) if joints is None else joints):
+        while j >= 0 and not keep[j]:
+            keep[j] = True
+            j = parents[j]
+    needed = np.flatnonzero(keep)
+    row = np.full(J, -1)
+    row[needed] = np.arange(needed.size)
+    depth = np.zeros(J, dtype=int)
+    for j in range(1, J):
+        depth[j] = depth[parents[j]] + 1
+    inner = np.zeros(needed.size, dtype=bool)
+    for j in needed[1:]:
+        inner[row[parents[j]]] = True
+    levels = []
+    for d in range(1, int(depth[needed].max(initial=0)) + 1):
+        kids = row[needed[depth[needed] == d]]
+        par = row[np.array([parents[k] for k in needed[kids]], dtype=int)]
+        levels.append((kids, par, kids[inner[kids]], par[inner[kids]]))
+    where = None if joints is None else row[np.array(joints, dtype=int)]
+    for a in (needed, inner, where, *[x for lv in levels for x in lv]):
+        if a is not None:
+            a.setflags(write=False)
+    return needed, tuple(levels), inner, where
+
+
+def fk_arrays(skeleton: Skeleton, quats, root_positions, joints=None, *, world_rotations: bool = False):
+    """Forward kinematics on xyzw arrays: world positions (and rotations) of joints.
+
+    The project's one FK. Joints are visited one depth level at a time (all
+    joints of a level in one vectorized step), so a leg chain or a whole
+    skeleton costs a handful of numpy calls whatever the batch.
+
+    Parameters
+    ----------
+    skeleton
+        The skeleton.
+    quats
+        ``(..., J, 4)`` local joint rotations, xyzw (unit norm).
+    root_positions
+        ``(..., 3)`` world position of the root joint.
+    joints
+        Joint indices wanted (default: all). Only they and their ancestors are
+        computed: the two ankles of the common skeleton visit 7 of 21 joints.
+    world_rotations
+        Also return the world rotations of the wanted joints.
+
+    Returns
+    -------
+    positions : ndarray, shape (..., K, 3)
+        ``K = len(joints)`` (or ``J``), in the order asked for.
+    world : ndarray, shape (..., K, 4), only with ``world_rotations``
+        World rotations, xyzw: the products ``parent world * local`` down the
+        chain (the sign of each product kept, as ``Rotation`` composition
+        keeps it).
+
+    Notes
+    -----
+    Without ``world_rotations`` the chain is composed as rotation matrices
+    (``R_world[j] = R_world[parent] R_local[j]``) and each offset is applied
+    by a matrix product (``p[j] = p[parent] + R_world[parent] o_j``); with
+    them the world rotations are chained as quaternion products
+    (:func:`footsee.quat.mul`) and turned into matrices once for the offsets.
+
+    Examples
+    --------
+    >>> sk = Skeleton(("a", "b"), (-1, 0), np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]))
+    >>> q = np.array([[[0.0, 0.0, np.sqrt(0.5), np.sqrt(0.5)], [0.0, 0.0, 0.0, 1.0]]])  # a: 90 deg about Z
+    >>> np.round(fk_arrays(sk, q, np.zeros((1, 3)))[0], 12) + 0.0
+    array([[0., 0., 0.],
+           [0., 1., 0.]])
+    """
+    q = np.asarray(quats, dtype=float)
+    root = np.asarray(root_positions, dtype=float)
+    J = skeleton.n_joints
+    if q.shape[-2:] != (J, 4):
+        raise ValidationError(f"fk_arrays: quats must end in ({J}, 4), got shape {q.shape}")
+    lead = q.shape[:-2]
+    if root.shape != lead + (3,):
+        raise ValidationError(f"fk_arrays: root_positions must have shape {lead + (3,)}, got {root.shape}")
+    key = None if joints is None else tuple(int(j) for j in np.atleast_1d(joints))
+    needed, levels, inner, where = _fk_plan(skeleton.parents, key)
+    n = needed.size
+    # joint axis first: each level gathers and scatters whole contiguous blocks of frames
+    ql = np.moveaxis(q[..., needed, :], -2, 0)  # (n, ..., 4)
+    pos = np.empty((n,) + lead + (3,))
+    pos[0] = root
+    offs = skeleton.offsets[needed].reshape((n,) + (1,) * len(lead) + (3, 1))
+    if world_rotations:
+        qw = np.empty_like(ql)
+        qw[0] = ql[0]
+        for kids, par, _, _ in levels:
+            qw[kids] = _quat.mul(qw[par], ql[kids])
+        R = _quat.to_matrix(qw)
+    else:
+        R = np.empty((n,) + lead + (3, 3))
+        R[inner] = _quat.to_matrix(ql[inner])
+        for _, _, ik, ip in levels:
+            if ik.size:
+                R[ik] = R[ip] @ R[ik]
+    for kids, par, _, _ in levels:
+        pos[kids] = pos[par] + (R[par] @ offs[kids])[..., 0]
+    if where is not None:
+        pos = pos[where]
+        if world_rotations:
+            qw = qw[where]
+    pos = np.moveaxis(pos, 0, -2)
+    return (pos, np.moveaxis(qw, 0, -2)) if world_rotations else pos
+
+
 def forward_kinematics(skeleton: Skeleton, rotations: Rotation, root_positions: np.ndarray):
-    """World positions and rotations of every joint.
+    """World positions and rotations of every joint (:func:`fk_arrays` on ``Rotation`` input).
 
     Parameters
     ----------
@@ -302,19 +430,8 @@ def forward_kinematics(skeleton: Skeleton, rotations: Rotation, root_positions: 
     lead = rotations.shape[:-1]
     if root.shape != lead + (3,):
         raise ValidationError(f"forward_kinematics: root_positions must have shape {lead + (3,)}, got {root.shape}")
-    q_local = rotations.as_quat()  # (..., J, 4)
-    q_world = np.empty_like(q_local)
-    pos = np.empty(lead + (J, 3))
-    q_world[..., 0, :] = q_local[..., 0, :]
-    pos[..., 0, :] = root
-    # Joints are topologically sorted, so one pass suffices; each step is
-    # vectorized over all frames.
-    for j in range(1, J):
-        p = skeleton.parents[j]
-        rp = Rotation.from_quat(q_world[..., p, :])
-        pos[..., j, :] = pos[..., p, :] + rp.apply(np.array(skeleton.offsets[j]))
-        q_world[..., j, :] = (rp * Rotation.from_quat(q_local[..., j, :])).as_quat()
-    return pos, Rotation.from_quat(q_world)
+    pos, qw = fk_arrays(skeleton, rotations.as_quat(), root, world_rotations=True)
+    return pos, Rotation.from_quat(qw)
 
 
 def site_positions(skeleton: Skeleton, positions: np.ndarray, world_rotations: Rotation) -> np.ndarray:

@@ -163,3 +163,68 @@ def test_broadcasting_shapes():
     np.testing.assert_array_equal(full[2, 1, 3], Q.mul(a[2, 0, 3], b[1, 0]))
     # plain lists are accepted
     np.testing.assert_array_equal(Q.mul([0, 0, 0, 1], [0, 0, 0, 1]), Q.IDENTITY)
+
+
+# ---------------------------------------------------------------------------------------
+# matrices and the one slerp
+# ---------------------------------------------------------------------------------------
+def test_to_matrix_agrees_with_scipy_and_rotate():
+    rng = np.random.default_rng(8)
+    q = _random_quats(rng, (30, 7))
+    v = rng.normal(size=(30, 7, 3))
+    np.testing.assert_allclose(Q.to_matrix(q), Rotation.from_quat(q).as_matrix(), atol=1e-14, rtol=0)
+    np.testing.assert_allclose(Q.to_matrix(-q), Q.to_matrix(q), atol=1e-15, rtol=0)   # q and -q: one matrix
+    np.testing.assert_allclose((Q.to_matrix(q) @ v[..., None])[..., 0], Q.rotate(q, v), atol=1e-14, rtol=0)
+    np.testing.assert_allclose(Q.from_matrix(Q.to_matrix(q)), np.where(q[..., 3:] < 0, -q, q), atol=1e-13)
+    np.testing.assert_array_equal(Q.to_matrix(Q.IDENTITY), np.eye(3))
+    assert Q.to_matrix(q[0, 0]).shape == (3, 3)
+
+
+def _slerp_scipy(q0, q1, w):
+    """The definition, through Rotation: q0 exp(w log(q0^-1 q1)) along the shortest arc."""
+    r0, r1 = Rotation.from_quat(q0), Rotation.from_quat(q1)
+    return (r0 * Rotation.from_rotvec((r0.inv() * r1).as_rotvec() * np.asarray(w)[..., None])).as_quat()
+
+
+def test_slerp_agrees_with_the_exponential_form():
+    rng = np.random.default_rng(9)
+    q0, q1 = _random_quats(rng, (200,)), _random_quats(rng, (200,))
+    w = rng.uniform(0.0, 1.0, size=200)
+    _same_rotation(Q.slerp(q0, q1, w), _slerp_scipy(q0, q1, w))
+    _same_rotation(Q.slerp(q0, -q1, w), _slerp_scipy(q0, q1, w))   # the shortest arc whatever the sign
+    np.testing.assert_allclose(np.linalg.norm(Q.slerp(q0, q1, w), axis=-1), 1.0, atol=1e-15)
+    # end points, and the arc is travelled at a constant angular rate
+    _same_rotation(Q.slerp(q0, q1, 0.0), q0)
+    _same_rotation(Q.slerp(q0, q1, 1.0), q1)
+    full = np.linalg.norm(Q.as_rotvec(Q.mul(Q.inv(q0), q1)), axis=-1)
+    part = np.linalg.norm(Q.as_rotvec(Q.mul(Q.inv(q0), Q.slerp(q0, q1, w))), axis=-1)
+    np.testing.assert_allclose(part, w * full, atol=1e-12)
+
+
+def test_slerp_near_equal_quaternions_and_scipy_slerp():
+    from scipy.spatial.transform import Slerp
+
+    q0 = Q.from_axis_angle(X, 0.3)
+    for gap in (1e-14, 1e-10, 1e-7, 1e-3):     # the linear branch and just above it
+        q1 = Q.mul(q0, Q.from_axis_angle(Y, gap))
+        for w in (0.0, 0.25, 0.5, 1.0):
+            _same_rotation(Q.slerp(q0, q1, w), _slerp_scipy(q0, q1, w), tol=1e-15)
+    key = _random_quats(np.random.default_rng(10), (2,))
+    s = Slerp([0.0, 1.0], Rotation.from_quat(key))
+    w = np.linspace(0.0, 1.0, 11)
+    _same_rotation(Q.slerp(key[0], key[1], w), s(w).as_quat())
+
+
+def test_interpolate_frames_samples_and_clamps():
+    rng = np.random.default_rng(11)
+    frames = _random_quats(rng, (6, 4))
+    u = np.array([-1.0, 0.0, 0.4, 2.0, 2.75, 5.0, 7.5])
+    out = Q.interpolate_frames(frames, u)
+    assert out.shape == (7, 4, 4)
+    for n, x in enumerate(np.clip(u, 0, 5)):
+        i = min(int(np.floor(x)), 4)
+        _same_rotation(out[n], _slerp_scipy(frames[i], frames[i + 1], np.full(4, x - i)))
+    _same_rotation(out[3], frames[2])
+    _same_rotation(out[-1], frames[5])
+    one = Q.interpolate_frames(frames[:1], [0.0, 0.7])           # a single frame holds
+    _same_rotation(one, np.broadcast_to(frames[0], (2, 4, 4)))

@@ -7,7 +7,7 @@ from scipy.spatial.transform import Rotation
 
 from footsee.errors import ValidationError
 from footsee.motion import Motion, concatenate, decode_relative_root, encode_relative_root
-from footsee.skeleton import COMMON_JOINTS, Skeleton, common_skeleton, forward_kinematics, mirror_name
+from footsee.skeleton import COMMON_JOINTS, Skeleton, common_skeleton, fk_arrays, forward_kinematics, mirror_name
 
 
 def random_motion(T=40, rate=60.0, seed=0, scale=0.4, height=1.75):
@@ -51,6 +51,60 @@ def test_fk_batched_over_leading_shape_matches_per_frame():
     q = m.quats().reshape(3, 4, 21, 4)
     pos2, _ = forward_kinematics(m.skeleton, Rotation.from_quat(q), m.root_positions.reshape(3, 4, 3))
     np.testing.assert_allclose(pos2.reshape(12, 21, 3), pos, atol=1e-12)
+
+
+def _fk_by_rotation(sk, rot, root):
+    """FK written joint by joint with scipy's Rotation: the definition the array FK must match."""
+    q = rot.as_quat()
+    pos = np.empty((q.shape[0], sk.n_joints, 3))
+    world = [None] * sk.n_joints
+    pos[:, 0] = root
+    world[0] = Rotation.from_quat(q[:, 0])
+    for j in range(1, sk.n_joints):
+        p = sk.parents[j]
+        pos[:, j] = pos[:, p] + world[p].apply(np.array(sk.offsets[j]))
+        world[j] = world[p] * Rotation.from_quat(q[:, j])
+    return pos, np.stack([w.as_quat() for w in world], axis=1)
+
+
+@pytest.mark.parametrize("T", [1, 5, 300])
+def test_array_fk_matches_rotation_fk(T):
+    m = random_motion(T=T, seed=T, scale=3.0)     # large angles: every joint turns a lot
+    want_pos, want_q = _fk_by_rotation(m.skeleton, m.rotations, m.root_positions)
+    q = m.quats()
+    pos = fk_arrays(m.skeleton, q, m.root_positions)
+    np.testing.assert_allclose(pos, want_pos, atol=1e-12, rtol=0)
+    pos2, qw = fk_arrays(m.skeleton, q, m.root_positions, world_rotations=True)
+    np.testing.assert_allclose(pos2, want_pos, atol=1e-12, rtol=0)
+    np.testing.assert_allclose(qw, want_q, atol=1e-12, rtol=0)   # the same quaternion, sign included
+    p3, r3 = forward_kinematics(m.skeleton, m.rotations, m.root_positions)
+    np.testing.assert_allclose(p3, want_pos, atol=1e-12, rtol=0)
+    np.testing.assert_allclose(r3.as_quat(), want_q, atol=1e-12, rtol=0)
+
+
+def test_array_fk_of_a_few_joints_visits_their_chains_only():
+    m = random_motion(T=9, seed=4, scale=2.0)
+    sk = m.skeleton
+    want, _ = _fk_by_rotation(sk, m.rotations, m.root_positions)
+    legs = [sk.role("ankle", "left"), sk.role("ankle", "right")]
+    np.testing.assert_allclose(fk_arrays(sk, m.quats(), m.root_positions, legs), want[:, legs], atol=1e-12, rtol=0)
+    some = [sk.index("wrist_r"), 0, sk.index("head"), sk.index("toe_l")]   # any order, the root included
+    pos, qw = fk_arrays(sk, m.quats(), m.root_positions, some, world_rotations=True)
+    np.testing.assert_allclose(pos, want[:, some], atol=1e-12, rtol=0)
+    assert qw.shape == (9, 4, 4)
+    # the chain's result does not depend on joints outside it: scramble the arms, the legs stay
+    q = m.quats().copy()
+    q[:, sk.index("shoulder_l")] = q[::-1, sk.index("shoulder_l")]
+    np.testing.assert_array_equal(fk_arrays(sk, q, m.root_positions, legs),
+                                  fk_arrays(sk, m.quats(), m.root_positions, legs))
+    # batched over any leading shape
+    qb = m.quats()[:8].reshape(2, 4, 21, 4)
+    rb = m.root_positions[:8].reshape(2, 4, 3)
+    np.testing.assert_allclose(fk_arrays(sk, qb, rb, legs).reshape(8, 2, 3), want[:8, legs], atol=1e-12)
+    with pytest.raises(ValidationError):
+        fk_arrays(sk, q[:, :20], m.root_positions)
+    with pytest.raises(ValidationError):
+        fk_arrays(sk, q, m.root_positions[:3])
 
 
 def test_mirror_fk_equals_reflected_fk():

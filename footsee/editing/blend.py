@@ -25,6 +25,7 @@ from typing import Callable
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from .. import quat as _quat
 from ..errors import ValidationError
 from ..motion import Motion
 
@@ -80,14 +81,13 @@ def slerp_poses(a: Rotation, b: Rotation, w) -> Rotation:
 
     ``a`` and ``b`` are rotations of one shape (e.g. ``(J,)`` poses or ``(T, J)``
     motions); ``w`` broadcasts against that shape (a scalar, ``(T, 1)`` per
-    frame, ``(J,)`` per joint...). Computed as ``a * exp(w log(a^-1 b))`` along
-    the shortest arc.
+    frame, ``(J,)`` per joint...). :func:`footsee.quat.slerp` (``a exp(w
+    log(a^-1 b))`` along the shortest arc) on their quaternions.
     """
     if a.shape != b.shape:
         raise ValidationError(f"slerp_poses: shapes differ, {a.shape} vs {b.shape}")
     w = np.broadcast_to(np.asarray(w, dtype=float), a.shape)
-    rel = (a.inv() * b).as_rotvec()
-    return a * Rotation.from_rotvec(rel * w[..., None])
+    return Rotation.from_quat(_quat.slerp(a.as_quat(), b.as_quat(), w))
 
 
 def heading(rotations: Rotation) -> np.ndarray:
