@@ -185,3 +185,62 @@ def test_validation():
         transition_offsets(m, np.ones((9, 2), dtype=bool), [3])
     with pytest.raises(ValidationError):
         transition_offsets(m, np.ones((10, 2), dtype=bool), [(0, 4)])
+
+
+# ---------------------------------------------------------------------------------------
+# the per-frame rule, by hand
+# ---------------------------------------------------------------------------------------
+def test_contact_step_by_hand():
+    """Anchors at a transition, the mean of both, a lift re-sets the other, then the eased reset."""
+    from footsee.editing.blend import smoothstep
+    from footsee.editing.contact import contact_state, contact_step
+
+    both, left_only, none = (True, True), (True, False), (False, False)
+    s = contact_state(both, [[0.10, 0.0], [-0.10, 0.0]], delta=(0.01, 0.0))
+    # a transition frame: both feet planted before and now -> anchored where they were shown (raw + Delta)
+    s, broke = contact_step(s, both, [[0.20, 0.05], [0.00, 0.03]], True, 4)
+    assert not broke and s.anchored == (True, True)
+    np.testing.assert_allclose(s.anchors, [[0.11, 0.0], [-0.09, 0.0]], atol=1e-15)
+    np.testing.assert_allclose(s.delta, [((0.11 - 0.20) + (-0.09 - 0.00)) / 2, ((0 - 0.05) + (0 - 0.03)) / 2])
+    # outside the transition the anchors hold: the Delta follows the raw ankles
+    s, _ = contact_step(s, both, [[0.21, 0.05], [0.01, 0.03]], False, 4)
+    np.testing.assert_allclose(s.delta, [-0.10, -0.04])
+    # the right foot lifts: the left anchor is re-set at its shown position of the previous frame
+    s, broke = contact_step(s, left_only, [[0.25, 0.05], [0.30, 0.30]], False, 4)
+    assert not broke and s.anchored == (True, False)
+    np.testing.assert_allclose(s.anchors[0], [0.21 - 0.10, 0.05 - 0.04])
+    np.testing.assert_allclose(s.delta, [0.11 - 0.25, 0.01 - 0.05])
+    d0 = np.array(s.delta)
+    # the left foot lifts too: a reset over N = 4 frames, Delta (1 - smoothstep(n / 4)), zero at n = 4
+    for n in range(1, 6):
+        s, broke = contact_step(s, none, [[9.0, 9.0], [9.0, 9.0]], False, 4)
+        assert broke == (n == 1) and s.anchored == (False, False)
+        np.testing.assert_allclose(s.delta, d0 * (1 - float(smoothstep(min(n, 4) / 4))), atol=1e-15)
+    assert s.delta == (0.0, 0.0) and s.reset is None
+    # a foot planted outside a transition does not become an anchor
+    s, _ = contact_step(s, left_only, [[0.0, 0.0], [0.0, 0.0]], False, 4)
+    s, _ = contact_step(s, left_only, [[0.0, 0.0], [0.0, 0.0]], False, 4)
+    assert s.anchored == (False, False)
+
+
+def test_contact_step_transition_cancels_a_reset_and_carry_hands_over():
+    from footsee.editing.contact import contact_state, contact_step
+
+    s = contact_state((True, True), [[0.0, 0.0], [0.0, 0.0]])
+    s, _ = contact_step(s, (True, True), [[0.0, 0.0], [0.0, 0.0]], True, 10)
+    s, _ = contact_step(s, (False, True), [[0.0, 0.0], [0.05, 0.0]], False, 10)      # right still anchored
+    s, broke = contact_step(s, (True, False), [[0.0, 0.0], [0.0, 0.0]], False, 10)   # right lifts: reset
+    assert broke and s.reset is not None
+    s, broke = contact_step(s, (True, False), [[0.0, 0.0], [0.0, 0.0]], True, 10)    # a new transition
+    assert not broke and s.reset is None and s.anchored == (True, False)
+    # carry_to_planted: the last anchor lifting hands over to a foot planted at both frames
+    s2, broke = contact_step(s, (False, True), [[0.0, 0.0], [0.0, 0.0]], False, 10, carry_to_planted=True)
+    assert broke and s2.anchored == (False, False) and s2.reset is not None  # right was not planted before
+    s3 = contact_state((True, True), [[0.0, 0.0], [0.0, 0.0]])
+    s3, _ = contact_step(s3, (True, True), [[0.0, 0.0], [0.0, 0.0]], True, 10)
+    s3, _ = contact_step(s3, (False, True), [[0.0, 0.0], [0.0, 0.0]], False, 10)
+    s3, broke = contact_step(s3, (True, True), [[0.0, 0.0], [0.1, 0.0]], False, 10, carry_to_planted=True)
+    assert not broke and s3.anchored == (False, True)   # the right anchor holds, the left is not re-anchored
+    s3, broke = contact_step(s3, (True, False), [[0.2, 0.0], [0.0, 0.0]], False, 10, carry_to_planted=True)
+    assert not broke and s3.anchored == (True, False)   # handed over to the left foot, planted at both frames
+    np.testing.assert_allclose(s3.anchors[0], [0.0 + (0.0 - 0.1), 0.0])  # where it was shown: raw + Delta

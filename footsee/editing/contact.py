@@ -44,6 +44,9 @@ __all__ = [
     "footskate_per_contact",
     "footskate",
     "splice_contacts",
+    "ContactState",
+    "contact_state",
+    "contact_step",
     "ContactOffsets",
     "transition_offsets",
     "fix_transition_contacts",
@@ -190,6 +193,127 @@ def _windows(transitions, T: int) -> list[tuple[int, int]]:
     return sorted(out)
 
 
+@dataclass(frozen=True)
+class ContactState:
+    """The contact keeping (§6.2) between two frames: the state of :func:`contact_step`.
+
+    Attributes
+    ----------
+    anchors
+        Per foot (left, right): its anchored, corrected planar position
+        ``(x, z)``, or None when that foot does not hold the correction.
+    delta
+        The planar Delta ``(dx, dz)`` of the last frame.
+    reset
+        ``(frames into the reset, dx, dz)`` while a Delta returns to zero after
+        its contact broke (the Delta before the break), else None.
+    contact
+        The sources' contacts ``(left, right)`` at the last frame.
+    ankles
+        The raw planar ankles ``((x, z), (x, z))`` at the last frame (before Delta).
+    """
+
+    anchors: tuple = (None, None)
+    delta: tuple[float, float] = (0.0, 0.0)
+    reset: tuple[int, float, float] | None = None
+    contact: tuple[bool, bool] = (False, False)
+    ankles: tuple = ((0.0, 0.0), (0.0, 0.0))
+
+    @property
+    def anchored(self) -> tuple[bool, bool]:
+        return (self.anchors[0] is not None, self.anchors[1] is not None)
+
+
+def contact_state(contact, ankles, delta=(0.0, 0.0)) -> ContactState:
+    """A state with no anchors whose last frame had ``contact`` ``(2,)`` and planar ``ankles`` ``(2, 2)``."""
+    c = tuple(bool(v) for v in np.asarray(contact).reshape(2))
+    a = np.asarray(ankles, dtype=float).reshape(2, 2)
+    return ContactState((None, None), (float(delta[0]), float(delta[1])), None, c,
+                        ((float(a[0, 0]), float(a[0, 1])), (float(a[1, 0]), float(a[1, 1]))))
+
+
+def contact_step(state: ContactState, contact, ankles, transition: bool, reset_frames: int,
+                 ease: str = "smoothstep", carry_to_planted: bool = False) -> tuple[ContactState, bool]:
+    """One frame of contact keeping (§6.2): the written-once rule of :func:`transition_offsets` and the controller.
+
+    Parameters
+    ----------
+    state
+        The state after the previous frame.
+    contact
+        This frame's source contacts ``(left, right)`` (a foot planted in the
+        motions being spliced).
+    ankles
+        This frame's raw planar ankles ``((x, z), (x, z))`` (before Delta).
+    transition
+        Whether this frame lies inside a transition window: only there do
+        feet planted at the previous and this frame become anchors.
+    reset_frames
+        Frames ``N`` over which a Delta returns to zero once its contact breaks.
+    ease, carry_to_planted
+        As in :func:`transition_offsets`.
+
+    Returns
+    -------
+    state : ContactState
+        With this frame's Delta in ``state.delta``.
+    broke : bool
+        Whether the last anchored contact broke at this frame (a reset began).
+
+    Notes
+    -----
+    An anchored foot that lifts drops out and the other anchors are re-set at
+    their corrected positions of the previous frame (no jump); when none is
+    left, the Delta decays as ``Delta_before (1 - ease(n / N))`` over the
+    reset's frames ``n = 1 .. N``. In a transition, every foot planted at the
+    previous frame and this one becomes an anchor at its corrected position
+    of the previous frame (cancelling a reset). With anchors the Delta is the
+    mean of ``anchor - ankle`` over them; otherwise it is held.
+    """
+    c = (bool(contact[0]), bool(contact[1]))
+    ank = ((float(ankles[0][0]), float(ankles[0][1])), (float(ankles[1][0]), float(ankles[1][1])))
+    px, pz = state.delta
+    prev_a = state.ankles
+    anchors = list(state.anchors)
+    reset = state.reset
+    broke = False
+    lifted = [f for f in (0, 1) if anchors[f] is not None and not c[f]]
+    if lifted:
+        for f in lifted:
+            anchors[f] = None
+        for f in (0, 1):
+            if anchors[f] is not None:
+                anchors[f] = (prev_a[f][0] + px, prev_a[f][1] + pz)
+        if carry_to_planted and anchors == [None, None]:
+            for f in (0, 1):
+                if state.contact[f] and c[f]:
+                    anchors[f] = (prev_a[f][0] + px, prev_a[f][1] + pz)
+        if anchors == [None, None]:
+            reset = (0, px, pz)
+            broke = True
+    if transition:
+        for f in (0, 1):
+            if state.contact[f] and c[f] and anchors[f] is None:
+                anchors[f] = (prev_a[f][0] + px, prev_a[f][1] + pz)
+                reset = None
+    held = [f for f in (0, 1) if anchors[f] is not None]
+    if len(held) == 2:
+        dx = ((anchors[0][0] - ank[0][0]) + (anchors[1][0] - ank[1][0])) / 2
+        dz = ((anchors[0][1] - ank[0][1]) + (anchors[1][1] - ank[1][1])) / 2
+    elif held:
+        f = held[0]
+        dx, dz = anchors[f][0] - ank[f][0], anchors[f][1] - ank[f][1]
+    elif reset is not None:
+        n, d0x, d0z = reset
+        u = (n + 1) / reset_frames
+        k = 1.0 - float(ease_function(ease)(min(u, 1.0)))
+        dx, dz = d0x * k, d0z * k
+        reset = None if u >= 1 else (n + 1, d0x, d0z)
+    else:
+        dx, dz = px, pz
+    return ContactState(tuple(anchors), (dx, dz), reset, c, ank), broke
+
+
 def transition_offsets(motion: Motion, contacts: np.ndarray, transitions: Sequence, *,
                        reset_time: float = 0.5, ease: str = "smoothstep",
                        carry_to_planted: bool = False) -> ContactOffsets:
@@ -217,18 +341,18 @@ def transition_offsets(motion: Motion, contacts: np.ndarray, transitions: Sequen
 
     Notes
     -----
-    Walking forward through the frames: at a transition frame ``k`` every
-    foot planted at ``k - 1`` and ``k`` becomes an anchor at its corrected
-    position of frame ``k - 1``. While anchors exist, ``Delta(k)`` is the mean
-    over them of ``anchor - ankle(k)`` (planar): both feet planted gives the
-    paper's ``Delta_ij`` (composed with any earlier Delta, since anchors are
-    corrected positions), one foot the stance-ankle re-rooting. When an
-    anchored foot lifts, the remaining anchors are re-set at their corrected
-    positions of the previous frame (no jump). When the last anchor lifts at
-    frame ``b``, the Delta decays as ``Delta(b-1) (1 - ease((k - b + 1) / N))``
-    and is zero from ``b + N - 1`` on (``N`` frames = ``reset_time``). Feet that
-    land outside a transition do not become anchors, so any foot planted
-    during a reset slides with it.
+    Walking forward through the frames with :func:`contact_step`: at a
+    transition frame ``k`` every foot planted at ``k - 1`` and ``k`` becomes
+    an anchor at its corrected position of frame ``k - 1``. While anchors
+    exist, ``Delta(k)`` is the mean over them of ``anchor - ankle(k)``
+    (planar): both feet planted gives the paper's ``Delta_ij`` (composed with
+    any earlier Delta, since anchors are corrected positions), one foot the
+    stance-ankle re-rooting. When an anchored foot lifts, the remaining
+    anchors are re-set at their corrected positions of the previous frame (no
+    jump). When the last anchor lifts at frame ``b``, the Delta decays as
+    ``Delta(b-1) (1 - ease((k - b + 1) / N))`` and is zero from ``b + N - 1``
+    on (``N`` frames = ``reset_time``). Feet that land outside a transition do
+    not become anchors, so any foot planted during a reset slides with it.
     """
     c = np.asarray(contacts, dtype=bool)
     T = motion.n_frames
@@ -244,46 +368,17 @@ def transition_offsets(motion: Motion, contacts: np.ndarray, transitions: Sequen
     sk = motion.skeleton
     ank = np.stack([pos[:, sk.role("ankle", s)][:, [0, 2]] for s in _FEET], axis=1)  # (T, 2, 2)
     N = max(1, int(round(reset_time * motion.rate)))
-    ef = ease_function(ease)
-
+    ease_function(ease)
     delta = np.zeros((T, 2))
     anchored = np.zeros((T, 2), dtype=bool)
-    anchors: dict[int, np.ndarray] = {}
     resets: list[tuple[int, int]] = []
-    reset_from: tuple[int, np.ndarray] | None = None  # (break frame, Delta before it)
-    for k in range(T):
-        prev = delta[k - 1] if k > 0 else np.zeros(2)
-        # Drop anchors whose contact broke; re-set the others to stay continuous.
-        lifted = [f for f in anchors if not c[k, f]]
-        if lifted:
-            for f in lifted:
-                del anchors[f]
-            for f in anchors:
-                anchors[f] = ank[k - 1, f] + prev
-            if not anchors and carry_to_planted and k > 0:
-                for f in range(2):
-                    if c[k - 1, f] and c[k, f]:
-                        anchors[f] = ank[k - 1, f] + prev
-            if not anchors:
-                reset_from = (k, prev.copy())
-                resets.append((k, k + N - 1))
-        if in_tr[k] and k > 0:
-            for f in range(2):
-                if c[k - 1, f] and c[k, f] and f not in anchors:
-                    anchors[f] = ank[k - 1, f] + prev
-                    reset_from = None
-        if anchors:
-            delta[k] = np.mean([anchors[f] - ank[k, f] for f in anchors], axis=0)
-            for f in anchors:
-                anchored[k, f] = True
-        elif reset_from is not None:
-            b, d0 = reset_from
-            u = (k - b + 1) / N
-            delta[k] = d0 * (1.0 - float(ef(u)))
-            if u >= 1:
-                reset_from = None
-        else:
-            delta[k] = 0.0 if k == 0 else prev
+    state = contact_state(c[0], ank[0])
+    for k, (ck, ak) in enumerate(zip(c.tolist(), ank.tolist())):
+        state, broke = contact_step(state, ck, ak, bool(in_tr[k]) and k > 0, N, ease, carry_to_planted)
+        if broke:
+            resets.append((k, k + N - 1))
+        delta[k] = state.delta
+        anchored[k] = state.anchored
     d3 = np.zeros((T, 3))
     d3[:, [0, 2]] = delta
     return ContactOffsets(d3, anchored, tuple(resets), N)
