@@ -349,3 +349,15 @@ def test_zero_correction_is_identity(one_step):
     res = correct_step(one_step, (0.0, 0.0, 0.0), "left", 10, 40)
     assert np.allclose(res.motion.positions(), one_step.positions(), atol=1e-12)
     assert two_leg_residual([0, -0.8, 0], [0, -0.8, 0], (0, 0, 0.1), 0.5) == pytest.approx(0.0, abs=1e-15)
+
+
+def test_com_check_off_skips_the_margins_only(one_step):
+    with_check = correct_step(one_step, (0.05, 0.0, 0.1), "left", 10, 40)
+    without = correct_step(one_step, (0.05, 0.0, 0.1), "left", 10, 40, com_check=False)
+    assert without.com_margin is None and without.com_margin_original is None
+    assert with_check.com_margin.shape == (56,)
+    np.testing.assert_array_equal(without.motion.quats(), with_check.motion.quats())
+    np.testing.assert_array_equal(without.motion.root_positions, with_check.motion.root_positions)
+    np.testing.assert_array_equal(without.knee_flexion, with_check.knee_flexion)
+    with pytest.raises(Exception, match="com_check"):
+        without.com_inside

@@ -549,7 +549,8 @@ class StepCorrection:
         Frames where even the largest allowed flexion could not clear the floor.
     com_margin, com_margin_original
         Support-polygon margin of the COM (:func:`support_margin`) in the
-        corrected and the original motion (metres, positive inside).
+        corrected and the original motion (metres, positive inside); None
+        when :func:`correct_step` was asked not to check them.
     """
 
     motion: Motion
@@ -559,12 +560,14 @@ class StepCorrection:
     root_offset: np.ndarray
     knee_flexion: np.ndarray
     clearance_unmet: np.ndarray
-    com_margin: np.ndarray
-    com_margin_original: np.ndarray
+    com_margin: np.ndarray | None
+    com_margin_original: np.ndarray | None
 
     @property
     def com_inside(self) -> np.ndarray:
         """Frames whose COM projects inside the support polygon (``nan`` margins count as outside)."""
+        if self.com_margin is None:
+            raise ValidationError("StepCorrection.com_inside: the correction was made with com_check=False")
         return np.nan_to_num(self.com_margin, nan=-1.0) >= 0
 
 
@@ -583,7 +586,7 @@ def correct_step(motion: Motion, c, leading: str, takeoff: int, touchdown: int, 
                  floor: float = 0.0, clearance_tol: float = 1e-4, max_knee_flexion: float = 1.5,
                  knee_axis=(1.0, 0.0, 0.0), counter_rotate_lead: bool = True,
                  ease: str = "smoothstep", max_halvings: int = 12,
-                 release: tuple[int, int] | None = None) -> StepCorrection:
+                 release: tuple[int, int] | None = None, com_check: bool = True) -> StepCorrection:
     """Move the leading foot's landing by ``c`` relative to the stance foot (§6.1).
 
     Parameters
@@ -620,6 +623,11 @@ def correct_step(motion: Motion, c, leading: str, takeoff: int, touchdown: int, 
         again, so that its next landing is the source motion's (relative to
         the then stance foot) plus whatever the next step's correction adds.
         ``None`` holds it to the end.
+    com_check
+        Compute the support-polygon margins of the COM (``com_margin``,
+        ``com_margin_original``; a convex hull per frame, most of this
+        function's cost). Off, both are None (the online controller does not
+        use them).
 
     Notes
     -----
@@ -654,14 +662,46 @@ def correct_step(motion: Motion, c, leading: str, takeoff: int, touchdown: int, 
     sk = motion.skeleton
     pos, rw = motion.fk()
     rwq = rw.as_quat()
-    hip = {s: sk.role("hip", s) for s in ("left", "right")}
-    knee = {s: sk.role("knee", s) for s in ("left", "right")}
-    ankle = {s: sk.role("ankle", s) for s in ("left", "right")}
+    legs = _LegJoints(sk)
     td = touchdown
-    sol = solve_two_leg(pos[td, hip["left"]], pos[td, ankle["left"]], pos[td, hip["right"]],
-                        pos[td, ankle["right"]], leading, c, max_halvings=max_halvings)
+    sol = solve_two_leg(pos[td, legs.hip["left"]], pos[td, legs.ankle["left"]], pos[td, legs.hip["right"]],
+                        pos[td, legs.ankle["right"]], leading, c, max_halvings=max_halvings)
+    w, ws = _swing_weights(T, takeoff, td, ease, release)
+    swing = (np.arange(T) > takeoff) & (np.arange(T) < td)
+    q_loc = _rotate_hips(sk, motion.quats().copy(), rwq[td], legs, {leading: sol.q_lead, stance: sol.q_stance},
+                         {leading: w, stance: ws})
+    feet = [stance] + ([leading] if counter_rotate_lead else [])
+    q_loc = _counter_rotate_ankles(motion, q_loc, rwq, legs, feet)
+    off, root = _reroot(motion, q_loc, pos, legs, leading, sol.applied_c, takeoff, td)
+    pos_new, rw_new = motion.with_(rotations=Rotation.from_quat(q_loc), root_positions=root).fk()
+    flex, unmet, q_loc = _clearance_flexion(sk, q_loc, pos_new, rw_new.as_quat(), legs, leading, swing, floor,
+                                            clearance_tol, max_knee_flexion, knee_axis)
+    out = motion.with_(rotations=Rotation.from_quat(q_loc), root_positions=root)
+    margins = (None, None)
+    if com_check:
+        support = np.ones((T, 2), dtype=bool)
+        support[swing, 0 if leading == "left" else 1] = False
+        margins = (support_margin(out, support), support_margin(motion, support))
+    return StepCorrection(
+        motion=out, solution=sol, weights=w, stance_weights=ws, root_offset=off, knee_flexion=flex,
+        clearance_unmet=np.flatnonzero(unmet), com_margin=margins[0], com_margin_original=margins[1],
+    )
 
-    # Blend weights over the swing.
+
+class _LegJoints:
+    """Hip, knee and ankle joint indices of both legs of a skeleton, by side."""
+
+    def __init__(self, sk: Skeleton) -> None:
+        self.hip = {s: sk.role("hip", s) for s in ("left", "right")}
+        self.knee = {s: sk.role("knee", s) for s in ("left", "right")}
+        self.ankle = {s: sk.role("ankle", s) for s in ("left", "right")}
+
+
+def _swing_weights(T: int, takeoff: int, td: int, ease: str, release) -> tuple[np.ndarray, np.ndarray]:
+    """Blend weights of the leading and the stance hip rotations: 0 to take-off, eased to 1 at touchdown.
+
+    The stance weight is blended out again over ``release`` (see :func:`correct_step`).
+    """
     t = np.arange(T)
     w = np.zeros(T)
     swing = (t > takeoff) & (t < td)
@@ -673,92 +713,112 @@ def correct_step(motion: Motion, c, leading: str, takeoff: int, touchdown: int, 
         if not (td <= r0 < r1):
             raise ValidationError(f"correct_step: release ({r0}, {r1}) must start at or after touchdown {td}")
         ws[t >= r0] = 1.0 - ease_function(ease)((t[t >= r0] - r0) / (r1 - r0))
-    weights = {leading: w, stance: ws}
+    return w, ws
 
-    q_loc = motion.quats().copy()
-    qw = {leading: sol.q_lead, stance: sol.q_stance}
+
+def _rotate_hips(sk: Skeleton, q_loc: np.ndarray, rwq_td: np.ndarray, legs: _LegJoints, q_world: dict,
+                 weights: dict) -> np.ndarray:
+    """Each hip's world rotation at touchdown, turned into the pelvis frame, applied with its weight per frame.
+
+    Local hip ``<- (P^-1 q P)^w * hip`` with ``P`` the parent's world rotation
+    at touchdown (``rwq_td``: world quaternions of that frame).
+    """
     for s in ("left", "right"):
-        j = hip[s]
-        par = sk.parents[j]
-        P_td = Rotation.from_quat(rwq[td, par])
-        D = (P_td.inv() * qw[s] * P_td).as_rotvec()  # pelvis-frame delta at touchdown
+        j = legs.hip[s]
+        P_td = Rotation.from_quat(rwq_td[sk.parents[j]])
+        D = (P_td.inv() * q_world[s] * P_td).as_rotvec()  # pelvis-frame delta at touchdown
         Dw = Rotation.from_rotvec(weights[s][:, None] * D[None, :])
         q_loc[:, j] = (Dw * Rotation.from_quat(q_loc[:, j])).as_quat()
+    return q_loc
 
-    # Counter-rotate the ankles so the feet keep their world orientation:
-    # new local ankle = (new world knee)^-1 * old world ankle.
-    feet = [stance] + ([leading] if counter_rotate_lead else [])
-    tmp = motion.with_(rotations=Rotation.from_quat(q_loc))
-    _, rw_new = tmp.fk()
+
+def _counter_rotate_ankles(motion: Motion, q_loc: np.ndarray, rwq: np.ndarray, legs: _LegJoints, feet) -> np.ndarray:
+    """Keep the feet's world orientation: new local ankle = (new world knee)^-1 * old world ankle."""
+    _, rw_new = motion.with_(rotations=Rotation.from_quat(q_loc)).fk()
     rwq_new = rw_new.as_quat()
     for s in feet:
-        kn = knee[s]
-        q_loc[:, ankle[s]] = (Rotation.from_quat(rwq_new[:, kn]).inv() * Rotation.from_quat(rwq[:, ankle[s]])).as_quat()
+        q_loc[:, legs.ankle[s]] = (Rotation.from_quat(rwq_new[:, legs.knee[s]]).inv()
+                                   * Rotation.from_quat(rwq[:, legs.ankle[s]])).as_quat()
+    return q_loc
 
-    # Re-root at the stance ankle during the swing, at the (moved) leading ankle after touchdown.
-    tmp = motion.with_(rotations=Rotation.from_quat(q_loc))
-    pos_new, rw_new = tmp.fk()
-    off = pos[:, ankle[stance]] - pos_new[:, ankle[stance]]
+
+def _reroot(motion: Motion, q_loc: np.ndarray, pos: np.ndarray, legs: _LegJoints, leading: str, applied_c,
+            takeoff: int, td: int) -> tuple[np.ndarray, np.ndarray]:
+    """Root offset and root: at the stance ankle during the swing, at the moved leading ankle after touchdown."""
+    stance = _OTHER[leading]
+    t = np.arange(motion.n_frames)
+    pos_new, _ = motion.with_(rotations=Rotation.from_quat(q_loc)).fk()
+    off = pos[:, legs.ankle[stance]] - pos_new[:, legs.ankle[stance]]
     after = t > td
-    off[after] = pos[after, ankle[leading]] + sol.applied_c - pos_new[after, ankle[leading]]
+    off[after] = pos[after, legs.ankle[leading]] + applied_c - pos_new[after, legs.ankle[leading]]
     off[t <= takeoff] = 0.0
-    root = motion.root_positions + off
-    tmp = motion.with_(rotations=Rotation.from_quat(q_loc), root_positions=root)
-    pos_new, rw_new = tmp.fk()
-    rwq_new = rw_new.as_quat()
+    return off, motion.root_positions + off
 
-    # Knee flexion for swing clearance (leading leg, strictly inside the swing).
+
+def _clearance_flexion(sk: Skeleton, q_loc: np.ndarray, pos: np.ndarray, rwq: np.ndarray, legs: _LegJoints,
+                       leading: str, swing: np.ndarray, floor: float, clearance_tol: float,
+                       max_knee_flexion: float, knee_axis) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Knee flexion of the leading leg where its sole would go through the floor during the swing.
+
+    Returns ``(flexion (T,), unmet (T,) bool, q_loc)``; the knee is flexed
+    and the ankle counter-rotated by the same angle (the foot translates
+    rigidly). The smallest angle lifting the sole back to the floor is found
+    on a grid, then refined by bisection (:func:`_smallest_flexion`).
+    """
+    T = q_loc.shape[0]
     flex = np.zeros(T)
     unmet = np.zeros(T, dtype=bool)
-    h = _sole_heights(sk, pos_new, rwq_new, leading)
+    h = _sole_heights(sk, pos, rwq, leading)
     need = swing & (h < floor - clearance_tol)
-    if np.any(need):
-        ax = np.asarray(knee_axis, dtype=float)
-        ax = ax / np.linalg.norm(ax)
-        s_off = np.array(sk.offsets[ankle[leading]], dtype=float)
-        frames = np.flatnonzero(need)
-        depth = floor - h[frames]
-        Rk = Rotation.from_quat(rwq_new[frames, knee[leading]]).as_matrix()  # (F, 3, 3)
-        grid = np.linspace(0.0, max_knee_flexion, 301)
+    if not np.any(need):
+        return flex, unmet, q_loc
+    ax = np.asarray(knee_axis, dtype=float)
+    ax = ax / np.linalg.norm(ax)
+    s_off = np.array(sk.offsets[legs.ankle[leading]], dtype=float)
+    frames = np.flatnonzero(need)
+    Rk = Rotation.from_quat(rwq[frames, legs.knee[leading]]).as_matrix()  # (F, 3, 3)
+    grid = np.linspace(0.0, max_knee_flexion, _FLEX_GRID)
+    ds = Rotation.from_rotvec(grid[:, None] * ax[None, :]).apply(s_off) - s_off  # (G, 3)
+    lift = Rk[:, 1, :] @ ds.T  # (F, G) ankle lift of each flexion on the grid
+    for n, f in enumerate(frames):
+        flex[f], unmet[f] = _smallest_flexion(Rk[n, 1, :], floor - h[f], lift[n], grid, ax, s_off)
+    Rf = Rotation.from_rotvec(flex[:, None] * ax[None, :])
+    kn, an = legs.knee[leading], legs.ankle[leading]
+    kq = Rotation.from_quat(q_loc[:, kn])
+    q_loc[:, kn] = np.where(flex[:, None] > 0, (kq * Rf).as_quat(), q_loc[:, kn])
+    aq = Rotation.from_quat(q_loc[:, an])
+    q_loc[:, an] = np.where(flex[:, None] > 0, (Rf.inv() * aq).as_quat(), q_loc[:, an])
+    return flex, unmet, q_loc
 
-        # Vertical ankle displacement for each flexion on the grid: the knee's
-        # world rotation times (R(theta) - I) applied to the ankle offset.
-        ds = Rotation.from_rotvec(grid[:, None] * ax[None, :]).apply(s_off) - s_off  # (G, 3)
-        L = Rk[:, 1, :] @ ds.T  # (F, G)
-        ok = L >= depth[:, None]
-        for n, f in enumerate(frames):
-            hit = np.flatnonzero(ok[n])
-            if hit.size == 0:
-                flex[f] = max_knee_flexion
-                unmet[f] = True
-                continue
-            g = hit[0]
-            if g == 0:
-                continue
-            lo, hi = grid[g - 1], grid[g]
-            for _ in range(40):
-                mid = 0.5 * (lo + hi)
-                val = Rk[n, 1, :] @ (Rotation.from_rotvec(mid * ax).apply(s_off) - s_off)
-                if val >= depth[n]:
-                    hi = mid
-                else:
-                    lo = mid
-            flex[f] = hi
-        Rf = Rotation.from_rotvec(flex[:, None] * ax[None, :])
-        kq = Rotation.from_quat(q_loc[:, knee[leading]])
-        q_loc[:, knee[leading]] = np.where(flex[:, None] > 0, (kq * Rf).as_quat(), q_loc[:, knee[leading]])
-        aq = Rotation.from_quat(q_loc[:, ankle[leading]])
-        q_loc[:, ankle[leading]] = np.where(flex[:, None] > 0, (Rf.inv() * aq).as_quat(), q_loc[:, ankle[leading]])
 
-    out = motion.with_(rotations=Rotation.from_quat(q_loc), root_positions=root)
-    support = np.ones((T, 2), dtype=bool)
-    lead_col = 0 if leading == "left" else 1
-    support[swing, lead_col] = False
-    return StepCorrection(
-        motion=out, solution=sol, weights=w, stance_weights=ws, root_offset=off, knee_flexion=flex,
-        clearance_unmet=np.flatnonzero(unmet),
-        com_margin=support_margin(out, support), com_margin_original=support_margin(motion, support),
-    )
+_FLEX_GRID = 301
+_FLEX_BISECTIONS = 40
+
+
+def _smallest_flexion(knee_row_y: np.ndarray, depth: float, lift: np.ndarray, grid: np.ndarray, ax: np.ndarray,
+                      s_off: np.ndarray) -> tuple[float, bool]:
+    """Smallest knee flexion lifting the ankle by ``depth``: ``(angle, unmet)``.
+
+    The ankle's vertical displacement for a flexion ``theta`` is the knee's
+    world rotation (its Y row, ``knee_row_y``) times ``(R(theta) - I)``
+    applied to the ankle offset ``s_off``; ``lift`` holds it on the ``grid``
+    of angles. The grid brackets the first sufficient angle and 40 bisections
+    refine it; ``unmet`` when even the grid's largest angle is not enough.
+    """
+    hit = np.flatnonzero(lift >= depth)
+    if hit.size == 0:
+        return float(grid[-1]), True
+    g = hit[0]
+    if g == 0:
+        return 0.0, False
+    lo, hi = grid[g - 1], grid[g]
+    for _ in range(_FLEX_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        if knee_row_y @ (Rotation.from_rotvec(mid * ax).apply(s_off) - s_off) >= depth:
+            hi = mid
+        else:
+            lo = mid
+    return hi, False
 
 
 def apply_step_correction(motion: Motion, c, leading: str, takeoff: int, touchdown: int, **kw) -> Motion:
