@@ -113,15 +113,15 @@ def base_run(db, model, take):
 def _stream(db, model, frames, params=None):
     """Feed frames one by one on a simulated clock; returns (run, [(arrival, clock, frames)])."""
     state = C.initial_state(db, model, params)
-    log, out = [], []
+    log, outs = [], []
     for n, fr in enumerate(frames):
         state, emitted = C.step(state, fr)
-        log.append((n, (n + 1) / SPEC.rate, emitted))  # pad frame n is available when it ends
-        out.extend(emitted)
+        log.append((n, (n + 1) / SPEC.rate, list(emitted)))  # pad frame n is available when it ends
+        outs.append(emitted)
     state, emitted = C.finish(state)
-    log.append(("finish", None, emitted))
-    out.extend(emitted)
-    return C.run_from_state(state, out), log
+    log.append(("finish", None, list(emitted)))
+    outs.append(emitted)
+    return C.run_from_state(state, outs), log
 
 
 def _sample(motion: Motion, u: float) -> np.ndarray:
@@ -280,7 +280,9 @@ def test_step_is_pure(db, model, take):
     for a, b in zip(out1, out1b):
         np.testing.assert_array_equal(a.quats, b.quats)
     with pytest.raises(ValueError):
-        s1.play.last_q[0, 0] = 2.0  # state arrays are read-only
+        s1.avatar.pose.last_q[0, 0] = 2.0  # state arrays are read-only
+    with pytest.raises(ValueError):
+        out1.frames.quats[0, 0, 0] = 2.0   # and so are the frames handed out
 
 
 # ---------------------------------------------------------------------------------------
