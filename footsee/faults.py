@@ -74,6 +74,7 @@ identical to stepping.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -149,6 +150,8 @@ class FaultParams:
         def need(cond: bool, msg: str) -> None:
             if not cond:
                 raise ValidationError(f"FaultParams: {msg}")
+
+        need(self.stuck_time <= self.stuck_time_low, "stuck_time must not exceed stuck_time_low")
 
         need(self.saturated_min >= 1, f"saturated_min must be >= 1, got {self.saturated_min}")
         need(0 < self.flood_fraction <= 1, f"flood_fraction must be in (0, 1], got {self.flood_fraction}")
@@ -254,7 +257,11 @@ def initial_state(spec: PadSpec, params: FaultParams | None = None) -> FaultStat
     """The classifier before the first frame: nobody has stood on the pad yet."""
     if not isinstance(spec, PadSpec):
         raise ValidationError(f"faults.initial_state: spec must be a PadSpec, got {type(spec).__name__}")
-    return FaultState(spec, params or FaultParams())
+    state = FaultState(spec, params or FaultParams())
+    if _frames(state, state.params.stuck_time_low) > 254:  # the unchanged counts are bytes
+        raise ValidationError(f"FaultParams: stuck_time_low {state.params.stuck_time_low:g} s is more than 254 "
+                              f"frames of a {spec.rate:g} Hz pad")
+    return state
 
 
 def _frames(state: FaultState, seconds: float) -> int:
@@ -290,11 +297,11 @@ def _empty(state: FaultState, frame: np.ndarray) -> tuple[FaultState, Verdict]:
 def _stuck(state: FaultState, frame: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
     """Per-sensel unchanged counts after ``frame``, the frame with stuck sensels zeroed, and how many."""
     if state.prev is None:
-        same = np.zeros(frame.shape, dtype=np.int32)
-    else:
-        same = np.where((frame == state.prev) & (frame > 0), state.same + 1, 0).astype(np.int32)
+        same = np.zeros(frame.shape, dtype=np.uint8)
+    else:  # counts saturate at 255 frames: longer than any rule needs
+        same = (np.minimum(state.same, 254) + 1) * ((frame == state.prev) & (frame != 0))
     low = _frames(state, state.params.stuck_time)
-    if int(same.max(initial=0)) < low:
+    if int(same.max()) < low:
         return same, frame, 0
     mid = (frame >= state.params.stuck_level) & (frame < state.spec.levels)
     limit = np.where(mid, low, _frames(state, state.params.stuck_time_low))
@@ -308,30 +315,31 @@ def step(state: FaultState, frame) -> tuple[FaultState, Verdict]:
 
     Pure: ``state`` is not modified. A fault frame does not change the
     context (the rules look at believable frames only), except that a dead
-    zero run grows.
+    zero run grows. A valid frame's ``Verdict.frame`` is a read-only copy.
     """
     spec, p = state.spec, state.params
     good, kind, detail = check_frame(frame, spec)
     if good is None:
         return state, Verdict(kind, None, detail)
-    n_sat = int(np.count_nonzero(good >= spec.levels))
+    n_sat = int(np.count_nonzero(good == spec.levels)) if spec.levels == 255 else int(np.count_nonzero(good >= spec.levels))
     n_load = int(np.count_nonzero(good))
     if n_sat >= p.saturated_min or n_load > p.flood_fraction * good.size:
         return state, Verdict("saturated", None, f"{n_sat} sensels at the top level, {n_load} loaded")
     if n_load == 0:
         return _empty(state, good)
-    same, used, n_stuck = _stuck(state, good)
-    total = float(good.sum(dtype=np.int64) if n_stuck == 0 else used.sum(dtype=np.int64))
-    e = p.edge
-    edge = e > 0 and bool(used[:e].any() or used[-e:].any() or used[:, :e].any() or used[:, -e:].any())
-    a = 1.0 - np.exp(-1.0 / (p.load_time * spec.rate))
-    load = total if state.load is None else state.load + a * (total - state.load)
-    recent = (state.recent + (total,))[-_frames(state, p.pushoff_window):]
     prev = np.array(good)
     prev.setflags(write=False)
+    same, used, n_stuck = _stuck(state, prev)
+    total = float(used.sum(dtype=np.int64))
+    e = p.edge
+    edge = e > 0 and total > float(used[e:-e, e:-e].sum(dtype=np.int64))
+    a = 1.0 - math.exp(-1.0 / (p.load_time * spec.rate))
+    load = total if state.load is None else state.load + a * (total - state.load)
+    recent = (state.recent + (total,))[-_frames(state, p.pushoff_window):]
     same.setflags(write=False)
-    new = replace(state, load=load, recent=recent, last_total=total, last_edge=edge, run=None, run_len=0,
-                  prev=prev, same=same)
+    if used is not prev:
+        used.setflags(write=False)
+    new = FaultState(spec, p, load, recent, total, edge, None, 0, prev, same)
     return new, Verdict("valid", used, "", n_stuck)
 
 

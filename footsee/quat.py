@@ -284,18 +284,22 @@ def slerp(q0, q1, w) -> np.ndarray:
     """
     q0 = np.asarray(q0, dtype=float)
     q1 = np.asarray(q1, dtype=float)
-    w = np.asarray(w, dtype=float)[..., None]
-    d = np.sum(q0 * q1, axis=-1, keepdims=True)
-    q1 = np.where(d < 0.0, -q1, q1)
-    d = np.abs(d)
-    t = np.arccos(np.minimum(d, 1.0))
+    w = np.asarray(w, dtype=float)
+    d = np.einsum("...i,...i->...", q0, q1)
+    sign = np.where(d < 0.0, -1.0, 1.0)
+    t = np.arccos(np.minimum(d * sign, 1.0))
     s = np.sin(t)
-    lin = s < _SLERP_LINEAR
-    s = np.where(lin, 1.0, s)
-    a = np.where(lin, 1.0 - w, np.sin((1.0 - w) * t) / s)
-    b = np.where(lin, w, np.sin(w * t) / s)
-    out = a * q0 + b * q1
-    return out / np.linalg.norm(out, axis=-1, keepdims=True)
+    if np.all(s >= _SLERP_LINEAR):
+        inv = 1.0 / s
+        a = np.sin((1.0 - w) * t) * inv
+        b = np.sin(w * t) * (inv * sign)
+    else:
+        lin = s < _SLERP_LINEAR
+        inv = 1.0 / np.where(lin, 1.0, s)
+        a = np.where(lin, 1.0 - w, np.sin((1.0 - w) * t) * inv)
+        b = np.where(lin, w, np.sin(w * t) * inv) * sign
+    out = a[..., None] * q0 + b[..., None] * q1
+    return out / np.sqrt(np.einsum("...i,...i->...", out, out))[..., None]
 
 
 def interpolate_frames(quats, u) -> np.ndarray:

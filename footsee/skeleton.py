@@ -322,6 +322,44 @@ def _fk_plan(parents: tuple[int, ...], joints: tuple[int, ...] | None):
     return needed, tuple(levels), inner, where
 
 
+@lru_cache(maxsize=64)
+def _chain_plan(skeleton: Skeleton, joints: tuple[int, ...]):
+    """Each wanted joint's path from the root, padded at the leaf end to one length, and the offsets along it.
+
+    Returns ``(C (K, L), O (K, L, 3))``; a padded entry repeats the leaf with a
+    zero offset (its rotation multiplies a zero vector); the root's own
+    offset is not used.
+    """
+    parents = skeleton.parents
+    chains = []
+    for j in joints:
+        path = []
+        while j >= 0:
+            path.append(j)
+            j = parents[j]
+        chains.append(path[::-1])
+    L = max(len(c) for c in chains)
+    C = np.array([c + [c[-1]] * (L - len(c)) for c in chains], dtype=int)
+    pad = np.array([[False] * len(c) + [True] * (L - len(c)) for c in chains], dtype=bool)
+    O = np.where(pad[..., None], 0.0, skeleton.offsets[C])
+    C.setflags(write=False)
+    O.setflags(write=False)
+    return C, O
+
+
+def _chain_positions(skeleton: Skeleton, q: np.ndarray, root: np.ndarray, joints: tuple[int, ...]) -> np.ndarray:
+    """Positions of a few joints, each chain evaluated from its leaf up: ``p = root + R_0 (o_1 + R_1 (o_2 + ...))``."""
+    C, O = _chain_plan(skeleton, joints)
+    L = C.shape[1]
+    if L == 1:
+        return np.repeat(root[..., None, :], len(joints), axis=-2)
+    R = _quat.to_matrix(q[..., C[:, :-1], :])             # (..., K, L-1, 3, 3)
+    v = O[:, L - 1]
+    for lv in range(L - 2, 0, -1):
+        v = O[:, lv] + (R[..., lv, :, :] @ v[..., None])[..., 0]
+    return root[..., None, :] + (R[..., 0, :, :] @ v[..., None])[..., 0]
+
+
 def fk_arrays(skeleton: Skeleton, quats, root_positions, joints=None, *, world_rotations: bool = False):
     """Forward kinematics on xyzw arrays: world positions (and rotations) of joints.
 
@@ -354,11 +392,17 @@ def fk_arrays(skeleton: Skeleton, quats, root_positions, joints=None, *, world_r
 
     Notes
     -----
-    Without ``world_rotations`` the chain is composed as rotation matrices
-    (``R_world[j] = R_world[parent] R_local[j]``) and each offset is applied
-    by a matrix product (``p[j] = p[parent] + R_world[parent] o_j``); with
-    them the world rotations are chained as quaternion products
-    (:func:`footsee.quat.mul`) and turned into matrices once for the offsets.
+    The positions of a few ``joints`` (without ``world_rotations``) are
+    evaluated from each leaf up, all chains at once:
+    ``p = root + R_0 (o_1 + R_1 (o_2 + ... R_{m-2} o_{m-1}))`` with ``R`` the
+    local rotation matrices (:func:`footsee.quat.to_matrix`) -- three matrix
+    products for the two ankles of the common skeleton. Otherwise the joints
+    are visited one depth level at a time: without ``world_rotations`` the
+    world rotations are composed as matrices (``R_world[j] = R_world[parent]
+    R_local[j]``) and each offset applied by a matrix product (``p[j] =
+    p[parent] + R_world[parent] o_j``); with them the world rotations are
+    chained as quaternion products (:func:`footsee.quat.mul`) and turned into
+    matrices once for the offsets.
 
     Examples
     --------
@@ -376,11 +420,17 @@ def fk_arrays(skeleton: Skeleton, quats, root_positions, joints=None, *, world_r
     lead = q.shape[:-2]
     if root.shape != lead + (3,):
         raise ValidationError(f"fk_arrays: root_positions must have shape {lead + (3,)}, got {root.shape}")
-    key = None if joints is None else tuple(int(j) for j in np.atleast_1d(joints))
+    if joints is None or type(joints) is tuple:
+        key = joints
+    else:
+        key = tuple(int(j) for j in np.atleast_1d(joints))
+    if key is not None and not world_rotations:
+        return _chain_positions(skeleton, q, root, key)
     needed, levels, inner, where = _fk_plan(skeleton.parents, key)
     n = needed.size
+    d = len(lead)
     # joint axis first: each level gathers and scatters whole contiguous blocks of frames
-    ql = np.moveaxis(q[..., needed, :], -2, 0)  # (n, ..., 4)
+    ql = q[..., needed, :].transpose((d,) + tuple(range(d)) + (d + 1,))  # (n, ..., 4)
     pos = np.empty((n,) + lead + (3,))
     pos[0] = root
     offs = skeleton.offsets[needed].reshape((n,) + (1,) * len(lead) + (3, 1))
@@ -402,8 +452,9 @@ def fk_arrays(skeleton: Skeleton, quats, root_positions, joints=None, *, world_r
         pos = pos[where]
         if world_rotations:
             qw = qw[where]
-    pos = np.moveaxis(pos, 0, -2)
-    return (pos, np.moveaxis(qw, 0, -2)) if world_rotations else pos
+    back = tuple(range(1, d + 1)) + (0, d + 1)
+    pos = pos.transpose(back)
+    return (pos, qw.transpose(back)) if world_rotations else pos
 
 
 def forward_kinematics(skeleton: Skeleton, rotations: Rotation, root_positions: np.ndarray):

@@ -91,6 +91,9 @@ def test_array_fk_of_a_few_joints_visits_their_chains_only():
     some = [sk.index("wrist_r"), 0, sk.index("head"), sk.index("toe_l")]   # any order, the root included
     pos, qw = fk_arrays(sk, m.quats(), m.root_positions, some, world_rotations=True)
     np.testing.assert_allclose(pos, want[:, some], atol=1e-12, rtol=0)
+    # positions only: each chain from its leaf up, chains of different lengths (the root's has one joint)
+    np.testing.assert_allclose(fk_arrays(sk, m.quats(), m.root_positions, tuple(some)), want[:, some], atol=1e-12, rtol=0)
+    np.testing.assert_allclose(fk_arrays(sk, m.quats(), m.root_positions, (0,)), want[:, :1], atol=0, rtol=0)
     assert qw.shape == (9, 4, 4)
     # the chain's result does not depend on joints outside it: scramble the arms, the legs stay
     q = m.quats().copy()

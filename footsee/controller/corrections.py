@@ -199,6 +199,8 @@ def correct_steps(session: Session, hist: AnkleHistory, av: Avatar, offset, i: i
         applied = np.asarray(c, dtype=float) - np.asarray(res.solution.remainder_c)[[0, 2]]
         fixes.append(StepFix(i, g, _FEET[foot], clip.offset + touchdown, float(c[0]), float(c[1]),
                              float(applied[0]), float(applied[1])))
+    if not fixes and len(steps) == len(plan.steps):
+        return av, ()
     new_plan = StepPlan(tuple(steps), plan.start_frame) if steps else None
     return replace(av, playback=replace(play, clip=clip), plan=new_plan), tuple(fixes)
 

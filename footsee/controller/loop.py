@@ -9,7 +9,7 @@ corrections -> render -> the output buffer.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -98,6 +98,11 @@ class ControllerState:
         return self.avatar.playback.mode
 
 
+def _with(state, **changes):
+    """A copy of a frozen dataclass with ``changes`` (``dataclasses.replace`` without its per-call field scan)."""
+    return type(state)(**{**state.__dict__, **changes})
+
+
 def initial_state(db: Database, model, params: ControllerParams | None = None) -> ControllerState:
     """The controller before the first pad frame: idle, showing the initial neutral pose.
 
@@ -145,13 +150,13 @@ def _slot(state: ControllerState, timestamp) -> tuple[Clock, int, Gap | None]:
     if not np.isfinite(t):
         return clock, 0, Gap(n, "timestamp", f"timestamp {timestamp!r} is not a finite number", "none")
     if clock.t0 is None:
-        return replace(clock, t0=t - n / rate), 0, None
+        return _with(clock, t0=t - n / rate), 0, None
     m = int(np.floor((t - clock.t0) * rate + 0.5))
     if m < n:
         return clock, -1, Gap(n, "late", f"timestamp {t:.4f} s falls in the filled slot {m}", "dropped")
     hole = (m - n) / rate
     if hole > state.session.params.max_hole:
-        return (replace(clock, t0=t - n / rate), 0,
+        return (_with(clock, t0=t - n / rate), 0,
                 Gap(n, "timestamp", f"a hole of {hole:.1f} s, longer than max_hole: taken as a clock jump", "none"))
     return clock, m - n, None
 
@@ -168,6 +173,8 @@ def _input(state: ControllerState, inputs: Inputs, frame, n: int, hole: bool = F
     if inputs.faults is None:
         good, kind, detail = _faults.check_frame(frame, state.session.spec)
         fstate, n_stuck = None, 0
+        if good is not None:
+            good = frozen(good, np.uint8)
     else:
         fstate, v = _faults.step(inputs.faults, frame)
         good, kind, detail, n_stuck = v.frame, v.kind, v.detail, v.stuck
@@ -176,7 +183,7 @@ def _input(state: ControllerState, inputs: Inputs, frame, n: int, hole: bool = F
     if good is not None:
         if n_stuck != inputs.stuck:
             gaps.append(Gap(n, "stuck", f"{n_stuck} stuck sensels read as 0", "masked"))
-        return Inputs(fstate, frozen(good, np.uint8), n_stuck), good, None, gaps
+        return Inputs(fstate, good, n_stuck), good, None, gaps
     new = Inputs(fstate, inputs.last_good, inputs.stuck)
     if p.bad_frame == "repeat" and inputs.last_good is not None:
         gaps.append(Gap(n, kind, detail, "last-good"))
@@ -239,13 +246,13 @@ def _advance(state: ControllerState, ff: FrameFeatures | None, fstate, inputs: I
     hist = push(state.history, None if ff is None else ff.ankle, None if ff is None else ff.ankle_valid)
     nstate, rstate, events = _recognize(state, None if ff is None else ff.vector, direct, gaps)
     out = state.pending
-    state = replace(state, clock=replace(state.clock, n=n + 1), inputs=inputs, features=fstate, norm=nstate,
+    state = _with(state, clock=_with(state.clock, n=n + 1), inputs=inputs, features=fstate, norm=nstate,
                     recognizer=rstate, history=hist)
     i = n - s.timing.k  # the pad frame decided now
     if i < 0:
-        return replace(state, pending=hold_frames(s, i)), Output(out, (), tuple(gaps))
+        return _with(state, pending=hold_frames(s, i)), Output(out, (), tuple(gaps))
     av, frames, offset, (decisions, trans, fixes) = _play(state, hist, events, i)
-    state = replace(state, avatar=av, pending=frames, pad_offset=offset)
+    state = _with(state, avatar=av, pending=frames, pad_offset=offset)
     return state, Output(out, decisions, tuple(gaps), trans, fixes)
 
 
@@ -288,7 +295,7 @@ def step(state: ControllerState, pad_frame, timestamp: float | None = None) -> t
     if state.clock.finished:
         raise ValidationError("controller.step: the session was finished; start a new one with initial_state")
     clock, missing, note = _slot(state, timestamp)
-    state = replace(state, clock=clock)
+    state = _with(state, clock=clock)
     if missing < 0:
         return state, Output(FrameBlock.empty(state.session.kin.skeleton.n_joints), gaps=(note,))
     outs = []
@@ -311,14 +318,14 @@ def finish(state: ControllerState) -> tuple[ControllerState, Output]:
     if state.clock.finished:
         return state, Output(FrameBlock.empty(J))
     if state.clock.n == 0:
-        return replace(state, clock=replace(state.clock, finished=True)), Output(FrameBlock.empty(J))
+        return _with(state, clock=_with(state.clock, finished=True)), Output(FrameBlock.empty(J))
     last_x = np.asarray(state.recognizer.frames[-1])
     outs = []
     for _ in range(state.session.timing.k):
         state, out = _advance(state, None, state.features, state.inputs, [], direct=last_x)
         outs.append(out)
     outs.append(Output(state.pending))
-    state = replace(state, pending=FrameBlock.empty(J), clock=replace(state.clock, finished=True))
+    state = _with(state, pending=FrameBlock.empty(J), clock=_with(state.clock, finished=True))
     return state, Output.join(outs, J)
 
 
@@ -345,7 +352,7 @@ def _slots(state: ControllerState, frames, timestamps) -> tuple[list, list]:
         raise ValidationError(f"run: {len(ts)} timestamps for {len(seq)} frames")
     for fr, t in zip(seq, ts):
         clock, missing, note = _slot(state, t)
-        state = replace(state, clock=clock)
+        state = _with(state, clock=clock)
         if missing < 0:
             late.append(note)
             continue
@@ -355,7 +362,7 @@ def _slots(state: ControllerState, frames, timestamps) -> tuple[list, list]:
             out.append((None, True, notes))
             notes = ()
         out.append((fr, False, notes))
-        state = replace(state, clock=replace(state.clock, n=state.clock.n + missing + 1))
+        state = _with(state, clock=_with(state.clock, n=state.clock.n + missing + 1))
     return out, late
 
 
@@ -392,7 +399,7 @@ def run(db: Database, model, frames, params: ControllerParams | None = None, tim
         else:
             state, out = _advance(state, fs.frame(idx), fstate0, inp, gaps)
         rec.add(out)
-    state = replace(state, features=fstate_end)
+    state = _with(state, features=fstate_end)
     rec.add(Output(FrameBlock.empty(state.session.kin.skeleton.n_joints), gaps=tuple(late)))
     state, out = finish(state)
     rec.add(out)
