@@ -220,8 +220,12 @@ def test_never_stops_emitting_and_logs_gaps(db, take, rparams):
         assert f.quats.shape == (21, 4) and np.all(np.isfinite(f.quats)) and np.all(np.isfinite(f.root))
         assert np.allclose(np.linalg.norm(f.quats, axis=1), 1.0)
     assert [(g.pad_frame, g.reason) for g in run.gaps] == sorted(bad.items())
-    assert run.gaps[0].substitute == "quiet-mean"      # nothing good to repeat yet
-    assert all(g.substitute == "last-good" for g in run.gaps[2:])
+    assert run.gaps[0].substitute == run.gaps[1].substitute == "quiet-mean"      # nothing good to repeat yet
+    # a run of faults repeats the last good frame for fault_hold frames, then gives the quiet mean
+    hold = C.ControllerParams().fault_hold
+    for g in run.gaps[2:]:
+        run_pos = sum(1 for k in range(g.pad_frame - 1, -1, -1) if k in bad and all(j in bad for j in range(k, g.pad_frame)))
+        assert g.substitute == ("last-vector" if run_pos < hold else "quiet-mean"), g
     # the output keeps moving through the silent stretch (playback or idle sway goes on)
     q = np.stack([f.quats for f in run.frames if 70 <= f.pad_frame < 95])
     assert np.max(np.abs(np.diff(q, axis=0))) > 0

@@ -18,12 +18,12 @@ from footsee import controller as C
 from reference import controller_v0 as R
 from test_controller import MARCH, _garbage_session, db, model, step_db, take, walk  # noqa: F401  (fixtures)
 
-PLAIN = {"faults": None, "max_root_speed": None}   # the first controller's input handling, no speed limit
+PLAIN = {"faults": None, "max_root_speed": None, "fault_hold": None, "bad_frame": "repeat", "fault_guard": False}
 
 
 def _params(module, **kw):
     """The same settings for both controllers (the new one's own fields only where it has them)."""
-    own = {k: kw.pop(k) for k in list(kw) if k in ("faults", "max_root_speed")}
+    own = {k: kw.pop(k) for k in list(kw) if k in ("faults", "max_root_speed", "fault_hold", "fault_guard")}
     if module is R:
         return R.ControllerParams(**kw)
     return C.ControllerParams(**kw, **own)
@@ -66,7 +66,8 @@ def assert_same_run(ref, new):
     assert ref.n_pad_frames == new.n_pad_frames
 
 
-def both(db, model, frames, **kw):
+def both(db, model, frames, plain=False, **kw):
+    kw = {**(PLAIN if plain else {}), **kw}
     return R.run(db, model, frames, _params(R, **dict(kw))), C.run(db, model, frames, _params(C, **dict(kw)))
 
 
@@ -78,8 +79,8 @@ def test_the_database_take_itself(db, model, take):
 
 def test_the_first_controllers_bad_frames(db, model, take):
     frames, _ = _garbage_session(take)
-    assert_same_run(*both(db, model, frames, **PLAIN))
-    assert_same_run(*both(db, model, frames, bad_frame="quiet", **PLAIN))
+    assert_same_run(*both(db, model, frames, plain=True))
+    assert_same_run(*both(db, model, frames, plain=True, bad_frame="quiet"))
 
 
 def test_association_rule_and_no_contacts(db, model, take, walk):
@@ -156,7 +157,7 @@ def test_random_streams_match_the_reference(db, model, take, case):
     for at, what in spoil:
         if at < len(frames):
             frames[at] = bad[what]
-    assert_same_run(*both(db, model, frames, **PLAIN, **kw))
+    assert_same_run(*both(db, model, frames, plain=True, **kw))
     clean = [f for f in frames if isinstance(f, np.ndarray) and f.shape == src.shape[1:] and f.dtype == np.uint8]
     ref, new = both(db, model, clean, **kw)      # the default fault rules see nothing wrong in these frames
     roots = np.stack([f.root for f in ref.frames])

@@ -30,7 +30,7 @@ from .records import TransitionRecord
 from .session import Session
 
 __all__ = ["Playback", "Pose", "Displacement", "Contacts", "Recentre", "Avatar", "initial_avatar", "transition",
-           "go_idle", "apply_event", "ensure_room"]
+           "go_idle", "from_fault", "apply_event", "ensure_room"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,7 +99,11 @@ class Recentre:
 
 @dataclass(frozen=True, eq=False)
 class Avatar:
-    """The whole editing state between two pad frames."""
+    """The whole editing state between two pad frames.
+
+    ``phantom``: the take of a start or switch not followed because it came
+    from a fault (the recognizer's later warps of it are not followed either).
+    """
 
     playback: Playback
     pose: Pose
@@ -107,6 +111,7 @@ class Avatar:
     contacts: Contacts
     recentre: Recentre
     plan: StepPlan | None = None
+    phantom: str | None = None
 
 
 def initial_avatar(session: Session) -> Avatar:
@@ -147,7 +152,7 @@ def transition(session: Session, av: Avatar, clip: Clip, u0: float, rate: float,
     ang = float(np.max(np.linalg.norm(rv, axis=1))) if L > 0 else 0.0
     play = Playback(clip, mode, label, u0 - rate, float(rate))
     disp = Displacement(frozen(rv), float(dy), 0, frozen(step_xz))
-    return Avatar(play, pose, disp, Contacts(av.contacts.state, max(L, 1)), av.recentre, None), ang
+    return Avatar(play, pose, disp, Contacts(av.contacts.state, max(L, 1)), av.recentre, None, av.phantom), ang
 
 
 def go_idle(session: Session, av: Avatar) -> tuple[Avatar, float]:
@@ -199,8 +204,36 @@ def _warp(session: Session, av: Avatar, ev: Event, i: int) -> tuple[Avatar, str,
     return new, "realign", ang
 
 
-def apply_event(session: Session, av: Avatar, ev: Event, i: int) -> tuple[Avatar, str, tuple]:
-    """Turn one recognizer event about pad frame ``i`` into playback: (avatar, action, transition records)."""
+def from_fault(session: Session, faulty, ev: Event) -> bool:
+    """Whether a start or switch comes from a sensor fault (``ControllerParams.fault_guard``).
+
+    A start whose frame was a fault, or a switch whose window (the frame's
+    look-back and look-ahead frames, eq. 2) holds a fault: held or missing
+    frames in the middle of a fast motion look like another action.
+    ``faulty(first, last)`` tells whether a frame of that range was a fault.
+    """
+    if not session.params.fault_guard or ev.kind not in ("start", "switch"):
+        return False
+    if ev.kind == "start":
+        return faulty(ev.frame, ev.frame)
+    rp = session.rparams
+    return faulty(ev.frame - rp.look_back, ev.frame + rp.look_ahead)
+
+
+def apply_event(session: Session, av: Avatar, ev: Event, i: int, faulty=None) -> tuple[Avatar, str, tuple]:
+    """Turn one recognizer event about pad frame ``i`` into playback: (avatar, action, transition records).
+
+    ``faulty(first, last)``: whether a pad frame of that range was a sensor
+    fault; a start or switch from a fault is not followed (action
+    ``"suppressed"``, see :func:`from_fault`), nor the recognizer's warps of
+    the take it named.
+    """
+    if faulty is not None and from_fault(session, faulty, ev):
+        return replace(av, phantom=ev.take_id), "suppressed", ()
+    if av.phantom is not None and ev.kind in ("warp", "research") and ev.take_id == av.phantom:
+        return av, "suppressed", ()
+    if ev.kind in ("start", "switch", "end") and av.phantom is not None:
+        av = replace(av, phantom=None)
     ang = None
     new, action = av, "none"
     if ev.kind in ("start", "switch"):

@@ -36,14 +36,22 @@ _FEET = ("left", "right")
 
 @dataclass(frozen=True, eq=False)
 class AnkleHistory:
-    """The pressure ankles ``(H, 2, 2)`` and their validity ``(H, 2)`` of the last ``H`` pad frames, a ring.
+    """The last ``H`` pad frames, a ring: pressure ankles ``(H, 2, 2)``, their validity ``(H, 2)``, faults ``(H,)``.
 
-    Pad frame ``f`` (of the ``n`` received) sits in row ``f % H`` while ``n - H <= f < n``.
+    Pad frame ``f`` (of the ``n`` received) sits in row ``f % H`` while
+    ``n - H <= f < n``; ``fault[row]`` tells that its slot was filled by a
+    substitute (a sensor fault).
     """
 
     ankles: np.ndarray
     valid: np.ndarray
+    fault: np.ndarray
     n: int = 0
+
+    def any_fault(self, first: int, last: int) -> bool:
+        """Whether a frame of ``first .. last`` (those held) was a fault."""
+        lo, hi = max(first, self.n - self.valid.shape[0]), min(last, self.n - 1)
+        return hi >= lo and bool(self.fault[self.rows(lo, hi)].any())
 
     def row(self, frame: int) -> int | None:
         """The row of pad frame ``frame`` (None when not held)."""
@@ -55,13 +63,15 @@ class AnkleHistory:
 
 
 def empty_history(h: int = HISTORY) -> AnkleHistory:
-    return AnkleHistory(frozen(np.full((h, 2, 2), np.nan)), frozen(np.zeros((h, 2), dtype=bool), bool), 0)
+    return AnkleHistory(frozen(np.full((h, 2, 2), np.nan)), frozen(np.zeros((h, 2), dtype=bool), bool),
+                        frozen(np.zeros(h, dtype=bool), bool), 0)
 
 
-def push(hist: AnkleHistory, ankle, valid) -> AnkleHistory:
+def push(hist: AnkleHistory, ankle, valid, fault: bool = False) -> AnkleHistory:
     """The history with one more pad frame (``ankle`` None: a frame without an estimate)."""
     a = np.array(hist.ankles)
     v = np.array(hist.valid)
+    f = np.array(hist.fault)
     r = hist.n % v.shape[0]
     if ankle is None:
         a[r] = np.nan
@@ -69,9 +79,10 @@ def push(hist: AnkleHistory, ankle, valid) -> AnkleHistory:
     else:
         a[r] = ankle
         v[r] = valid
-    a.setflags(write=False)
-    v.setflags(write=False)
-    return AnkleHistory(a, v, hist.n + 1)
+    f[r] = fault
+    for x in (a, v, f):
+        x.setflags(write=False)
+    return AnkleHistory(a, v, f, hist.n + 1)
 
 
 def calibrate(hist: AnkleHistory, av: Avatar, offset, i: int):

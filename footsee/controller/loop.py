@@ -45,11 +45,15 @@ class Clock:
 
 @dataclass(frozen=True, eq=False)
 class Inputs:
-    """The input stage's state: the fault classifier's context, the last good frame, the stuck sensels last masked."""
+    """The input stage's state: the fault classifier's context, the last good frame, the stuck sensels last masked.
+
+    ``run``: consecutive fault frames up to now.
+    """
 
     faults: _faults.FaultState | None
     last_good: np.ndarray | None = None
     stuck: int = 0
+    run: int = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -132,8 +136,10 @@ def initial_state(db: Database, model, params: ControllerParams | None = None) -
 def _slot(state: ControllerState, timestamp) -> tuple[Clock, int, Gap | None]:
     """Where a frame with ``timestamp`` goes: ``(clock, missing slots before it, a gap note)``; ``-1`` when late.
 
-    Slot ``m`` covers ``[t0 + m / rate, t0 + (m + 1) / rate)``; a frame goes to
-    the nearest slot. A frame whose slot is already filled is late (dropped);
+    Slot ``m`` covers ``[t0 + m / rate, t0 + (m + 1) / rate)``, ``t0`` fixed by
+    the first timestamp; a frame goes to the nearest slot (so a jitter of up
+    to a quarter frame either way keeps every frame in its slot). A frame
+    whose slot is already filled is late (dropped);
     a hole longer than ``max_hole``, or a timestamp that is not a finite
     number, is a clock fault: the frame takes the next slot, and a frame with
     a timestamp after that re-sets the clock.
@@ -162,11 +168,14 @@ def _slot(state: ControllerState, timestamp) -> tuple[Clock, int, Gap | None]:
 
 
 def _input(state: ControllerState, inputs: Inputs, frame, n: int, hole: bool = False):
-    """The input stage for slot ``n``: ``(inputs, frame for the features or None, substitute, gaps)``.
+    """The input stage for slot ``n``: ``(inputs, frame for the features or None, what to do, gaps)``.
 
-    ``substitute``: None (the frame as it came, stuck sensels masked),
-    ``"last-good"`` (repeat the last good frame) or ``"quiet-mean"`` (no
-    frame: the recognizer gets the quiet-standing mean).
+    What to do (see ``ControllerParams.bad_frame`` and ``fault_hold``):
+    ``"frame"`` (the frame as it came, stuck sensels masked), ``"fresh"`` (the
+    same, after a fault run longer than ``fault_hold``: the feature stage
+    starts afresh), ``"last-good"`` (feed the last good frame again),
+    ``"last-vector"`` (give the recognizer its last vector again, the feature
+    stage held) or ``"quiet-mean"`` (the recognizer gets the quiet-standing mean).
     """
     p = state.session.params
     gaps = []
@@ -180,16 +189,36 @@ def _input(state: ControllerState, inputs: Inputs, frame, n: int, hole: bool = F
         good, kind, detail, n_stuck = v.frame, v.kind, v.detail, v.stuck
     if hole:
         detail = "no frame in the timestamps' hole"
+    hold = p.fault_hold
     if good is not None:
         if n_stuck != inputs.stuck:
             gaps.append(Gap(n, "stuck", f"{n_stuck} stuck sensels read as 0", "masked"))
-        return Inputs(fstate, good, n_stuck), good, None, gaps
-    new = Inputs(fstate, inputs.last_good, inputs.stuck)
-    if p.bad_frame == "repeat" and inputs.last_good is not None:
-        gaps.append(Gap(n, kind, detail, "last-good"))
-        return new, inputs.last_good, "last-good", gaps
+        fresh = hold is not None and inputs.run > hold
+        return Inputs(fstate, good, n_stuck, 0), good, "fresh" if fresh else "frame", gaps
+    new = Inputs(fstate, inputs.last_good, inputs.stuck, inputs.run + 1)
+    if p.bad_frame != "quiet" and inputs.last_good is not None and (hold is None or inputs.run < hold):
+        sub = "last-good" if p.bad_frame == "repeat" else "last-vector"
+        gaps.append(Gap(n, kind, detail, sub))
+        return new, (inputs.last_good if sub == "last-good" else None), sub, gaps
     gaps.append(Gap(n, kind, detail, "quiet-mean"))
     return new, None, "quiet-mean", gaps
+
+
+def _gap_velocity(state: ControllerState, inputs_before: Inputs, vector: np.ndarray) -> np.ndarray:
+    """After ``g`` held frames the COP velocity spans ``g + 1`` frame intervals: its mean over them.
+
+    The feature stage was not advanced through the held frames, so the
+    velocity of the first frame after them (``FrameFeatures.cop_velocity``,
+    the vector's first two columns) is the COP's displacement since the last
+    good frame times the rate.
+    """
+    g = inputs_before.run
+    if g == 0 or state.session.params.bad_frame != "hold" or (state.session.params.fault_hold is not None
+                                                              and g > state.session.params.fault_hold):
+        return vector
+    x = np.array(vector)
+    x[0:2] /= g + 1
+    return x
 
 
 # ---------------------------------------------------------------------------------------
@@ -219,7 +248,7 @@ def _play(state: ControllerState, hist: AnkleHistory, events, i: int):
     av: Avatar = state.avatar
     decisions, trans = [], []
     for ev in events:
-        av, action, recs = apply_event(s, av, ev, i)
+        av, action, recs = apply_event(s, av, ev, i, hist.any_fault)
         decisions.append(Decision(ev, action, r * ev.frame))
         trans.extend(recs)
     offset = calibrate(hist, av, state.pad_offset, i)
@@ -234,17 +263,20 @@ def _play(state: ControllerState, hist: AnkleHistory, events, i: int):
 
 
 def _advance(state: ControllerState, ff: FrameFeatures | None, fstate, inputs: Inputs, gaps: list,
-             direct: np.ndarray | None = None) -> tuple[ControllerState, Output]:
+             direct: np.ndarray | None = None, vector: np.ndarray | None = None,
+             fault: bool = False) -> tuple[ControllerState, Output]:
     """Everything after the feature stage for one arrival; emits the buffered frames.
 
-    ``ff``: the frame's features (normalized here); or ``direct``: a vector
-    already in the recognizer's space (the quiet mean for a frame without a
-    substitute, the last vector at the end of the stream), fed as it is.
+    ``ff``: the frame's features (``vector``, if given, instead of its own,
+    normalized here); or ``direct``: a vector already in the recognizer's
+    space (the quiet mean for a frame without a substitute, the last vector
+    for a held frame and at the end of the stream), fed as it is.
     """
     s = state.session
     n = state.clock.n
-    hist = push(state.history, None if ff is None else ff.ankle, None if ff is None else ff.ankle_valid)
-    nstate, rstate, events = _recognize(state, None if ff is None else ff.vector, direct, gaps)
+    hist = push(state.history, None if ff is None else ff.ankle, None if ff is None else ff.ankle_valid, fault)
+    x = None if ff is None else (ff.vector if vector is None else vector)
+    nstate, rstate, events = _recognize(state, x, direct, gaps)
     out = state.pending
     state = _with(state, clock=_with(state.clock, n=n + 1), inputs=inputs, features=fstate, norm=nstate,
                     recognizer=rstate, history=hist)
@@ -259,18 +291,29 @@ def _advance(state: ControllerState, ff: FrameFeatures | None, fstate, inputs: I
 def _arrive(state: ControllerState, frame, hole: bool = False, notes=()) -> tuple[ControllerState, Output]:
     """One pad-frame slot filled: input stage, features (a fault substituted), then :func:`_advance`."""
     n = state.clock.n
-    inputs, use, sub, gaps = _input(state, state.inputs, frame, n, hole)
+    inputs, use, what, gaps = _input(state, state.inputs, frame, n, hole)
     gaps = list(notes) + gaps
     fstate, ff = state.features, None
+    if what == "fresh":
+        fstate = _features.initial_state(state.session.spec, state.session.fparams)
     if use is not None:
         try:
-            fstate, ff = _features.step(state.features, use)
+            fstate, ff = _features.step(fstate, use)
         except ValidationError as exc:  # pragma: no cover - the input stage catches what features reject
             gaps.append(Gap(n, "features", str(exc), "quiet-mean"))
             ff = None
+    fault = what not in ("frame", "fresh")
     if ff is None:
-        return _advance(state, None, fstate, inputs, gaps, direct=state.session.quiet_mean)
-    return _advance(state, ff, fstate, inputs, gaps)
+        return _advance(state, None, fstate, inputs, gaps, direct=_direct(state, what), fault=fault)
+    return _advance(state, ff, fstate, inputs, gaps, vector=_gap_velocity(state, state.inputs, ff.vector),
+                    fault=fault)
+
+
+def _direct(state: ControllerState, what: str) -> np.ndarray:
+    """The recognizer's vector for a slot without features: its last one again (held), else the quiet mean."""
+    if what == "last-vector" and state.recognizer.n > 0:
+        return np.asarray(state.recognizer.frames[-1])
+    return state.session.quiet_mean
 
 
 def step(state: ControllerState, pad_frame, timestamp: float | None = None) -> tuple[ControllerState, Output]:
@@ -366,6 +409,21 @@ def _slots(state: ControllerState, frames, timestamps) -> tuple[list, list]:
     return out, late
 
 
+def _batch_features(state: ControllerState, fed: list, starts: list) -> tuple:
+    """Features of the frames fed, in one batch per stretch between fresh starts: (final state, per-frame features)."""
+    s = state.session
+    fstate = state.features
+    out: list = []
+    bounds = sorted(set(starts)) + [len(fed)]
+    for k, (a, b) in enumerate(zip(bounds[:-1], bounds[1:])):
+        if k > 0:
+            fstate = _features.initial_state(s.spec, s.fparams)
+        if b > a:
+            fstate, fs = _features.batch_step(fstate, np.stack(fed[a:b]))
+            out.extend(fs.frame(j) for j in range(b - a))
+    return fstate, out
+
+
 def run(db: Database, model, frames, params: ControllerParams | None = None, timestamps=None) -> ControllerRun:
     """Batch path: a whole session, identical to :func:`step` on every frame then :func:`finish`.
 
@@ -382,22 +440,27 @@ def run(db: Database, model, frames, params: ControllerParams | None = None, tim
     rec = Recorder()
     inputs = state.inputs
     fed: list[np.ndarray] = []
+    starts = [0]                      # where the feature stage starts afresh (after a long fault run)
     plan: list[tuple] = []
     for n, (fr, hole, notes) in enumerate(slots):
-        inputs, use, sub, gaps = _input(state, inputs, fr, n, hole)
+        before = inputs
+        inputs, use, what, gaps = _input(state, inputs, fr, n, hole)
+        if what == "fresh":
+            starts.append(len(fed))
         if use is not None:
             fed.append(use)
-        plan.append((len(fed) - 1 if use is not None else None, inputs, list(notes) + gaps))
+        plan.append((len(fed) - 1 if use is not None else None, before, inputs, what, list(notes) + gaps))
     fstate0 = state.features
-    fstate_end, fs = fstate0, None
-    if fed:
-        fstate_end, fs = _features.batch_step(fstate0, np.stack(fed))
-    for idx, inp, gaps in plan:
+    fstate_end, feats = _batch_features(state, fed, starts)
+    for idx, before, inp, what, gaps in plan:
         # the feature state is only read by the next streaming step; the batch's final one is set below
+        fault = what not in ("frame", "fresh")
         if idx is None:
-            state, out = _advance(state, None, fstate0, inp, gaps, direct=state.session.quiet_mean)
+            state, out = _advance(state, None, fstate0, inp, gaps, direct=_direct(state, what), fault=fault)
         else:
-            state, out = _advance(state, fs.frame(idx), fstate0, inp, gaps)
+            ff = feats[idx]
+            state, out = _advance(state, ff, fstate0, inp, gaps, vector=_gap_velocity(state, before, ff.vector),
+                                  fault=fault)
         rec.add(out)
     state = _with(state, features=fstate_end)
     rec.add(Output(FrameBlock.empty(state.session.kin.skeleton.n_joints), gaps=tuple(late)))

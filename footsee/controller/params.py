@@ -100,9 +100,25 @@ class ControllerParams:
     rules
         Association rules (:class:`AssociationRule`), at most one per label.
     bad_frame
-        ``"repeat"``: a fault frame is replaced by the last good one;
-        ``"quiet"``: the recognizer gets the quiet-standing mean instead (as
+        What a fault frame is replaced with (for at most ``fault_hold`` frames
+        in a row): ``"hold"`` (default): the recognizer gets its last vector
+        again, the feature stage is held, and the COP velocity of the next
+        good frame is its mean over the gap (a zero-order hold of the
+        features); ``"repeat"``: the last good frame is fed again (the first
+        controller's rule: the velocity drops to 0 at the fault and doubles
+        after it); ``"quiet"``: the recognizer gets the quiet-standing mean (as
         if the user stood still), the feature state is not advanced.
+    fault_hold
+        Longest run of fault frames filled with the last good frame; later
+        ones give the recognizer the quiet-standing mean (a pad dead for
+        seconds must not look like a user frozen mid-action), and the first
+        good frame after such a run starts the feature stage afresh (no COP
+        velocity across the gap). None repeats the last good frame for ever,
+        as the first controller did.
+    fault_guard
+        A start whose pad frame was a fault, or a switch whose window holds a
+        fault, is not followed (logged as ``"suppressed"``): the avatar goes
+        on with what it plays.
     faults
         The sensor-fault rules (:class:`footsee.faults.FaultParams`): dead
         pads, saturated floods and stuck sensels are faults. None checks the
@@ -140,7 +156,9 @@ class ControllerParams:
     realign_frames: int = 10
     post_roll: float = 2.0
     rules: tuple[AssociationRule, ...] = ()
-    bad_frame: str = "repeat"
+    bad_frame: str = "hold"
+    fault_hold: int | None = 2
+    fault_guard: bool = True
     faults: FaultParams | None = FaultParams()
     max_root_speed: float | None = 3.0
     max_hole: float = 60.0
@@ -158,7 +176,9 @@ class ControllerParams:
         need(self.recentre_time > 0, "recentre_time must be > 0")
         need(self.realign_jump >= 0 and self.realign_frames >= 1, "realign_jump >= 0 and realign_frames >= 1")
         need(self.post_roll >= 0, "post_roll must be >= 0")
-        need(self.bad_frame in ("repeat", "quiet"), f"bad_frame must be 'repeat' or 'quiet', got {self.bad_frame!r}")
+        need(self.bad_frame in ("hold", "repeat", "quiet"),
+             f"bad_frame must be 'hold', 'repeat' or 'quiet', got {self.bad_frame!r}")
+        need(self.fault_hold is None or int(self.fault_hold) >= 0, f"fault_hold must be >= 0 or None, got {self.fault_hold!r}")
         need(self.faults is None or isinstance(self.faults, FaultParams),
              f"faults must be FaultParams or None, got {type(self.faults).__name__}")
         need(self.max_root_speed is None or (np.isfinite(self.max_root_speed) and self.max_root_speed > 0),

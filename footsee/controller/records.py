@@ -32,7 +32,9 @@ class Decision:
     ``action``: ``"transition"`` (into a database take), ``"rule"`` (into an
     association rule's motion), ``"warp"`` (new rate, small realignment
     absorbed), ``"realign"`` (a jump in the same take, as a transition),
-    ``"idle"`` (back to quiet standing), ``"none"`` (logged only).
+    ``"idle"`` (back to quiet standing), ``"suppressed"`` (a start or switch
+    from a sensor fault, or a warp of its take, not followed), ``"none"``
+    (logged only).
     ``output_index``: the first output frame it affects (``5 * event.frame``).
     """
 
@@ -45,7 +47,8 @@ class Decision:
 class Gap:
     """A pad frame that was not used as it came: ``reason`` in :data:`GAP_REASONS`.
 
-    ``substitute``: ``"last-good"`` (the last good pad frame was repeated),
+    ``substitute``: ``"last-vector"`` (the recognizer got its last vector
+    again), ``"last-good"`` (the last good pad frame was repeated),
     ``"quiet-mean"`` (the recognizer got the quiet-standing mean),
     ``"masked"`` (stuck sensels read 0; logged when their number changes) or
     ``"dropped"`` (a late frame: its slot was already filled).

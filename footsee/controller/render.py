@@ -183,7 +183,7 @@ def render(session: Session, av: Avatar, i: int) -> tuple[Avatar, FrameBlock]:
     new_pose = Pose(q[-1], q[-2], raw_root[-1], raw_root[-2], shown_ankles, shown[-1])
     new_play = Playback(clip, play.mode, play.label, us[-1], play.rate, play.extra, extra_left)
     new_disp = Displacement(disp.rv, disp.dy, disp.age + r, None)
-    return Avatar(new_play, new_pose, new_disp, contacts, recentre, av.plan), block
+    return Avatar(new_play, new_pose, new_disp, contacts, recentre, av.plan, av.phantom), block
 
 
 _FRAME = {n: np.arange(n) for n in range(1, 17)}
