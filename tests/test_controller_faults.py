@@ -198,3 +198,32 @@ def test_default_sessions_with_faults(default_data):
             return out
         rate, starts, fast = _measure(default_data, floods)
         assert starts <= starts0, (kind, starts, starts0)
+
+
+# ---------------------------------------------------------------------------------------
+# bounded on a long run
+# ---------------------------------------------------------------------------------------
+@pytest.mark.slow
+def test_memory_stays_put_on_a_long_faulty_stream(db, model, take):
+    """4 minutes of pad frames with 5 % faults: Python's traced memory at 2 and at 4 minutes differ by < 0.33 MB.
+
+    (0.33 MB per 2 minutes is the 10 MB per hour of the goal; ``benchmarks/bench_soak.py`` runs the hour.)
+    """
+    import tracemalloc
+
+    state = C.initial_state(db, model)
+    rec = C.Recorder(keep_frames=False, max_records=200)
+    marks = {}
+    tracemalloc.start()
+    try:
+        for n, fr in enumerate(SF.faulty_stream([take.pressure.frames], int(4 * 60 * SPEC.rate), 0.05), start=1):
+            state, out = C.step(state, fr)
+            rec.add(out)
+            if n in (int(2 * 60 * SPEC.rate), int(4 * 60 * SPEC.rate)):
+                marks[n] = tracemalloc.get_traced_memory()[0]
+    finally:
+        tracemalloc.stop()
+    a, b = sorted(marks)
+    assert state.n == b and rec.n_frames == 5 * b
+    assert sum(len(v) for v in rec.logs.values()) <= 4 * 200 and sum(rec.dropped.values()) > 0
+    assert (marks[b] - marks[a]) / 2**20 < 0.33

@@ -12,7 +12,9 @@ missing; other types where it is garbage) plus the indices it spoiled:
 * :func:`flood` -- one stretch of zero or saturated frames (a pad that dies
   or floods for seconds);
 * :func:`holes` -- frames dropped from a timestamped recording (the
-  timestamps tell where).
+  timestamps tell where);
+* :func:`faulty_stream` -- recordings played round and round with a fraction
+  of each lap spoiled, the next fault kind each lap (for long runs).
 
 Used by ``tests/test_controller_faults.py`` and ``benchmarks/bench_faults.py``.
 """
@@ -23,7 +25,7 @@ import numpy as np
 
 from ..errors import ValidationError
 
-__all__ = ["KINDS", "bad_frame", "spoil", "stick", "flood", "holes"]
+__all__ = ["KINDS", "bad_frame", "spoil", "stick", "flood", "holes", "faulty_stream"]
 
 #: Kinds of whole-frame faults :func:`spoil` injects.
 KINDS = ("zero", "saturated", "missing", "non-finite", "shape", "dtype")
@@ -117,3 +119,25 @@ def holes(frames, fraction: float, seed: int = 0, rate: float = 12.0, longest: i
         keep[a:a + int(rng.integers(1, longest + 1))] = False
     kept = np.flatnonzero(keep)
     return [f[i] for i in kept], [float(i / rate) for i in kept], np.flatnonzero(~keep)
+
+
+def faulty_stream(recordings, n_frames: int, fraction: float, seed: int = 0):
+    """``n_frames`` frames of the recordings played one after the other, round and round.
+
+    Each lap over a recording is :func:`spoil` ed with the next kind of
+    :data:`KINDS` (``fraction`` of its frames, a seed per lap). A generator:
+    an hour of frames never sits in memory.
+    """
+    recs = [_stack(r) for r in recordings]
+    if not recs:
+        raise ValidationError("faulty_stream: no recordings")
+    lap = sent = 0
+    while sent < n_frames:
+        for r in recs:
+            frames, _ = spoil(r, KINDS[lap % len(KINDS)], fraction, seed=seed + lap)
+            lap += 1
+            for fr in frames[:n_frames - sent]:
+                yield fr
+            sent += min(len(frames), n_frames - sent)
+            if sent >= n_frames:
+                return
