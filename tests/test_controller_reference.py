@@ -151,7 +151,7 @@ def test_random_streams_match_the_reference(db, model, take, case):
 
     pieces, spoil, kw = case
     src = take.pressure.frames
-    frames = [np.array(f) for a, n in pieces for f in src[a:a + n]]
+    frames = [np.array(f) for a, n in pieces for f in src[a % len(src):a % len(src) + n]]  # starts within the take
     bad = {"none": None, "nan": np.full(src.shape[1:], np.nan), "shape": np.zeros((3, 4), dtype=np.uint8),
            "high": np.full(src.shape[1:], 400.0)}
     for at, what in spoil:
