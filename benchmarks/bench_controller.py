@@ -1,6 +1,7 @@
 """Online controller cost per pad frame against the first controller, and the avatar's drift and footskate.
 
-Run as ``python benchmarks/bench_controller.py [--test-subject N] [--seconds S] [--fresh] [--no-reference]``.
+Run as ``python benchmarks/bench_controller.py [--test-subject N] [--seconds S] [--fresh] [--no-reference]
+[--numpy-render] [--cost-only]``.
 
 * **Cost**: the session is fed one pad frame at a time to
   :func:`footsee.controller.step` and, frame by frame in the same loop, to the
@@ -10,6 +11,9 @@ Run as ``python benchmarks/bench_controller.py [--test-subject N] [--seconds S] 
   wall time) is recorded (faults + features + recognizer + editing + output),
   and the time spent inside :func:`footsee.features.step` apart, so the
   controller's own part is printed with and without the feature stage.
+  ``--numpy-render`` times a third controller in the same loop, with the
+  numpy backend of the render core (:mod:`footsee.controller.kernel`), and
+  prints the compiled core's speed-up.
   Printed: median, 99th percentile and maximum per pad frame, the ratio of
   the two controllers, and the share of one CPU core at the pad's 12 Hz. The
   paper reports about 10 % of a 2003 dual 1.78 GHz machine (§7). The
@@ -48,6 +52,7 @@ sys.path.insert(0, str(ROOT))
 from footsee import controller as C  # noqa: E402
 from footsee import features as F  # noqa: E402
 from footsee import recognition as R  # noqa: E402
+from footsee.controller.kernel import default_backend  # noqa: E402
 from footsee.editing.contact import detect_contacts, footskate_per_contact  # noqa: E402
 
 
@@ -103,26 +108,31 @@ def _reference():
     return controller_v0
 
 
-def stream_costs(db, model, frames, ref=None):
-    """Per pad frame: CPU time of the new (and the reference) controller's step, and of its feature stage."""
+def _timed_step(module, state, frame, ft, out: list, out_features: list):
+    ft.spent = 0.0
+    t0 = time.process_time()
+    state, o = module.step(state, frame)
+    out.append(time.process_time() - t0)
+    out_features.append(ft.spent)
+    return state, o
+
+
+def stream_costs(db, model, frames, ref=None, numpy_too=False):
+    """Per pad frame: CPU time of the new controller's step (its default backend; and with the numpy render
+    backend where ``numpy_too``), of the reference's, and of their feature stages, all in one loop."""
     state = C.initial_state(db, model)
+    nstate = C.initial_state(db, model, backend="numpy") if numpy_too else None
     rstate = ref.initial_state(db, model) if ref is not None else None
-    cost = {"new": [], "new_features": [], "ref": [], "ref_features": []}
+    cost = {k: [] for k in ("new", "new_features", "numpy", "numpy_features", "ref", "ref_features")}
     rec = C.Recorder()
     with _FeatureTimer() as ft:
         for fr in frames:
-            ft.spent = 0.0
-            t0 = time.process_time()
-            state, out = C.step(state, fr)
-            cost["new"].append(time.process_time() - t0)
-            cost["new_features"].append(ft.spent)
+            state, out = _timed_step(C, state, fr, ft, cost["new"], cost["new_features"])
             rec.add(out)
+            if nstate is not None:
+                nstate, _ = _timed_step(C, nstate, fr, ft, cost["numpy"], cost["numpy_features"])
             if ref is not None:
-                ft.spent = 0.0
-                t0 = time.process_time()
-                rstate, _ = ref.step(rstate, fr)
-                cost["ref"].append(time.process_time() - t0)
-                cost["ref_features"].append(ft.spent)
+                rstate, _ = _timed_step(ref, rstate, fr, ft, cost["ref"], cost["ref_features"])
     state, out = C.finish(state)
     rec.add(out)
     return C.run_from_state(state, rec), {k: np.array(v) for k, v in cost.items() if v}
@@ -150,12 +160,18 @@ def _line(name, x):
             f"max {x.max() * 1e3:7.2f} ms   mean {x.mean() * 1e3:6.3f} ms")
 
 
-def print_costs(cost, n_frames):
-    print(f"\ncost per pad frame, CPU time ({n_frames} frames; both controllers in the same loop)")
+def print_costs(cost, n_frames, backend=""):
+    print(f"\ncost per pad frame, CPU time ({n_frames} frames; the controllers in the same loop)")
     new, new_own = cost["new"], cost["new"] - cost["new_features"]
-    print(_line("controller (all stages)", new))
+    print(_line(f"controller (all stages{backend})", new))
     print(_line("controller without features.step", new_own))
     print(_line("  features.step inside it", cost["new_features"]))
+    if "numpy" in cost:
+        npy, npy_own = cost["numpy"], cost["numpy"] - cost["numpy_features"]
+        print(_line("controller, numpy render backend", npy))
+        print(_line("  the same without features.step", npy_own))
+        print(f"  compiled render: median x{np.median(npy) / np.median(new):5.2f}   "
+              f"p99 x{_pct(npy, 99) / _pct(new, 99):5.2f}   mean x{npy.mean() / new.mean():5.2f} (numpy / default)")
     if "ref" in cost:
         ref, ref_own = cost["ref"], cost["ref"] - cost["ref_features"]
         print(_line("first controller (reference)", ref))
@@ -188,6 +204,8 @@ def main(argv=None) -> int:
     ap.add_argument("--seconds", type=float, default=120.0, help="session length in seconds (default 120)")
     ap.add_argument("--fresh", action="store_true", help="build the default data in memory (no cache)")
     ap.add_argument("--no-reference", action="store_true", help="do not time the first controller beside it")
+    ap.add_argument("--numpy-render", action="store_true",
+                    help="also time the controller with its numpy render backend (same loop)")
     ap.add_argument("--cost-only", action="store_true", help="skip the drift and footskate measurements")
     args = ap.parse_args(argv)
 
@@ -202,8 +220,9 @@ def main(argv=None) -> int:
           f"session {sess.name!r} ({len(frames)} pad frames = {len(frames) / 12:.0f} s); "
           f"setup {time.perf_counter() - t0:.1f} s")
 
-    run, cost = stream_costs(db, model, frames, None if args.no_reference else _reference())
-    print_costs(cost, len(frames))
+    run, cost = stream_costs(db, model, frames, None if args.no_reference else _reference(),
+                             numpy_too=args.numpy_render)
+    print_costs(cost, len(frames), f"; render backend {default_backend()}")
     tr = _recognizer_costs(db, model, frames)
     print(_line("recognizer alone (same frames)", tr))
     n_dec = sum(1 for d in run.decisions if d.event.kind in ("start", "switch"))

@@ -107,7 +107,8 @@ def _with(state, **changes):
     return type(state)(**{**state.__dict__, **changes})
 
 
-def initial_state(db: Database, model, params: ControllerParams | None = None) -> ControllerState:
+def initial_state(db: Database, model, params: ControllerParams | None = None, *,
+                  backend: str | None = None) -> ControllerState:
     """The controller before the first pad frame: idle, showing the initial neutral pose.
 
     ``model`` is a :class:`~footsee.recognition.RecognitionModel` (e.g. from
@@ -116,8 +117,11 @@ def initial_state(db: Database, model, params: ControllerParams | None = None) -
     settings (:class:`footsee.pipeline.FootSeeModel`). Precomputes the
     database motions' foot contacts, picks the quiet segment looped while
     idle, and fills the output buffer with five frames of the neutral pose.
+    ``backend`` (``"numba"`` / ``"numpy"``, default
+    :func:`footsee.controller.kernel.default_backend`) computes the output
+    poses; both give the same frames to 1e-15.
     """
-    s = open_session(db, model, params)
+    s = open_session(db, model, params, backend=backend)
     p = s.params
     offset = None
     if p.pad_offset is not None:

@@ -18,7 +18,6 @@ import math
 
 import numpy as np
 
-from .. import quat as _quat
 from ..editing.blend import ease_function
 from ..editing.contact import ContactState, contact_step
 from ..labels import QUIET
@@ -113,15 +112,13 @@ def _raw_roots(pose: Pose, disp: Displacement, P: list, r: int) -> tuple[list, l
     return xs, zs
 
 
-def _displaced(session: Session, disp: Displacement, rots: np.ndarray, y: list, r: int):
-    """Poses and root heights with the transition displacement (weight ``1 - ease(age / L)``), and the weights."""
+def _weights(session: Session, disp: Displacement, r: int) -> np.ndarray | None:
+    """Weights ``1 - ease(age / L)`` of the transition displacement over the next ``r`` frames (None: none left)."""
     L = session.editing.trans_frames
-    if disp.rv is None or L == 0 or disp.age >= L:  # no displacement left: the weights are all 0
-        return rots, y, _ZEROS[r]
+    if disp.rv is None or L == 0 or disp.age >= L:  # no displacement left: the weights would all be 0
+        return None
     ages = disp.age + np.arange(r)
-    w = np.where(ages <= L, 1.0 - ease_function(session.params.ease)(ages / L), 0.0)
-    q = _quat.mul(_quat.from_rotvec(w[:, None, None] * disp.rv[None]), rots)
-    return q, [yj + wj * disp.dy for yj, wj in zip(y, w.tolist())], w
+    return np.where(ages <= L, 1.0 - ease_function(session.params.ease)(ages / L), 0.0)
 
 
 _ZEROS = {n: np.zeros(n) for n in range(1, 17)}
@@ -158,12 +155,19 @@ def render(session: Session, av: Avatar, i: int) -> tuple[Avatar, FrameBlock]:
     clip = play.clip
     us, extra_left = _positions(play, r)
     u = np.array(us)
-    rots = _quat.interpolate_frames(clip.quats, u)
     P = _path(clip.root, [max(play.u, 0.0)] + us)
     xs, zs = _raw_roots(pose, disp, P, r)
-    q, y, w = _displaced(session, disp, rots, [p[1] for p in P[1:]], r)
+    w = _weights(session, disp, r)
+    y = [p[1] for p in P[1:]]
+    if w is None:
+        w = _ZEROS[r]
+        rv = None
+    else:
+        y = [yj + wj * disp.dy for yj, wj in zip(y, w.tolist())]
+        rv = disp.rv
     raw_root = np.array([xs, y, zs]).T
-    ank = kin.ankle_positions(q, raw_root)[:, :, 0::2].tolist()
+    q, ank3 = kin.pose(clip.quats, u, rv, w, raw_root)
+    ank = ank3[:, :, 0::2].tolist()
     top = clip.n - 1
     cont = clip.contacts[[min(max(int(round(v)), 0), top) for v in us]].tolist()
     off, contacts, recentre = _offsets(session, av, cont, ank, r)

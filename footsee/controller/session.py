@@ -23,6 +23,7 @@ from ..normalization import NormalizationParams
 from ..pressure import PadSpec
 from ..recognition import LabelledFeatures, RecognitionModel, RecognitionParams
 from ..skeleton import fk_arrays
+from . import kernel as _kernel
 from .clips import Clip, TakeData, clip_of, frozen, take_data
 from .params import ControllerParams
 
@@ -50,16 +51,26 @@ class Timing:
 
 @dataclass(frozen=True, eq=False)
 class Kinematics:
-    """The skeleton, its two ankles (left, right) and the neutral pose the output starts from."""
+    """The skeleton, its two ankles (left, right), the neutral pose the output starts from, the render's backend.
+
+    ``backend`` (``"numba"`` or ``"numpy"``, :mod:`.kernel`) computes the
+    output frames' poses and ankles in :meth:`pose`; both give the same
+    frames to 1e-15.
+    """
 
     skeleton: object
     ankles: tuple[int, int]
     neutral_q: np.ndarray
     neutral_root: np.ndarray
+    backend: str = "numpy"
 
     def ankle_positions(self, quats: np.ndarray, root: np.ndarray) -> np.ndarray:
         """World ankle positions ``(N, 2, 3)`` of poses ``(N, J, 4)`` with roots ``(N, 3)``: FK of the two legs."""
         return fk_arrays(self.skeleton, quats, root, self.ankles)
+
+    def pose(self, quats: np.ndarray, us: np.ndarray, rv: np.ndarray | None, w: np.ndarray, root: np.ndarray):
+        """A clip's poses at positions ``us`` (displaced by ``w[n] rv``) and their ankles: :func:`.kernel.pose`."""
+        return _kernel.pose(self.skeleton, self.ankles, quats, us, rv, w, root, self.backend)
 
 
 @dataclass(frozen=True, eq=False)
@@ -193,8 +204,14 @@ def _check_database(db: Database):
     return sk, float(rate)
 
 
-def open_session(db: Database, model, params: ControllerParams | None = None) -> Session:
-    """Check the database and the model, precompute contacts, clips and constants: the fixed part of a session."""
+def open_session(db: Database, model, params: ControllerParams | None = None, *,
+                 backend: str | None = None) -> Session:
+    """Check the database and the model, precompute contacts, clips and constants: the fixed part of a session.
+
+    ``backend`` chooses the render's numeric core (:func:`.kernel.resolve`:
+    ``"numba"``, ``"numpy"``, or None for :func:`.kernel.default_backend`).
+    """
+    backend = _kernel.resolve(backend)
     params = params or ControllerParams()
     if not isinstance(params, ControllerParams):
         raise ValidationError(f"initial_state: params must be ControllerParams, got {type(params).__name__}")
@@ -205,7 +222,7 @@ def open_session(db: Database, model, params: ControllerParams | None = None) ->
     lib = _library(db, params, sk, rate)
     timing = Timing(int(rparams.look_ahead), int(db.takes[0].ratio), rate, float(spec.rate))
     kin = Kinematics(sk, (sk.role("ankle", "left"), sk.role("ankle", "right")), frozen(lib.idle.quats[0]),
-                     frozen(lib.idle.root[0]))
+                     frozen(lib.idle.root[0]), backend)
     speed = params.max_root_speed
     editing = Editing(trans_frames=int(round(params.transition_time * rate)),
                       reset_frames=max(1, int(round(params.contact_reset_time * rate))),
