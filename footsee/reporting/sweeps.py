@@ -43,6 +43,7 @@ from ..normalization import NormalizationParams
 from ..pressure import PAPER_PAD, PadSpec
 from ..recognition import RecognitionParams
 from ..synth.pad_model import PadModelParams, simulate_pad
+from ..synth.sessions import take_pad_params
 from .recognition import latency_seconds, run_recognition, summary
 
 __all__ = [
@@ -124,7 +125,8 @@ def _rescale_segments(segments: Sequence[Segment], factor: float, n_frames: int,
 
 def resimulate_take(take: Take, spec: PadSpec, motion_rate: float | None = None,
                     pad_params: PadModelParams | None = None, seed: int | None = None) -> Take:
-    """The take on another pad: the pad simulated again under the same motion (same noise seed).
+    """The take on another pad: the pad simulated again under the same motion (same noise seed and
+    body mass, :func:`~footsee.synth.sessions.take_pad_params`).
 
     When the motion's rate is not a whole multiple of ``spec.rate`` the motion
     is resampled (``motion_rate``, default :func:`motion_rate_for`) and the
@@ -139,7 +141,7 @@ def resimulate_take(take: Take, spec: PadSpec, motion_rate: float | None = None,
         motion = motion.resample(rate)
         segments = _rescale_segments(segments, factor, motion.n_frames, sync_ratio(rate, spec.rate))
     s = int(take.get("pad_seed", 0) if seed is None else seed)
-    sim = simulate_pad(motion, spec, pad_params, rng=np.random.default_rng(s))
+    sim = simulate_pad(motion, spec, take_pad_params(take, pad_params), rng=np.random.default_rng(s))
     meta = dict(take.meta)
     meta.update({"pad": spec.name, "resimulated_from": take.pressure.spec.name})
     return Take(take.name, motion, sim.pressure, segments, take.performer, meta)
