@@ -6,7 +6,7 @@ Run as ``python benchmarks/bench_controller.py [--test-subject N] [--seconds S] 
 * **Cost**: the session is fed one pad frame at a time to
   :func:`footsee.controller.step` and, frame by frame in the same loop, to the
   first controller kept as the reference (``tests/reference/controller_v0.py``),
-  so both meet the same machine load. The CPU time of each call
+  so both meet the same machine load (taking turns to go first). The CPU time of each call
   (``time.process_time``: other processes on the machine count less than in
   wall time) is recorded (faults + features + recognizer + editing + output),
   and the time spent inside :func:`footsee.features.step` apart, so the
@@ -119,21 +119,27 @@ def _timed_step(module, state, frame, ft, out: list, out_features: list):
 
 def stream_costs(db, model, frames, ref=None, numpy_too=False):
     """Per pad frame: CPU time of the new controller's step (its default backend; and with the numpy render
-    backend where ``numpy_too``), of the reference's, and of their feature stages, all in one loop."""
-    state = C.initial_state(db, model)
-    nstate = C.initial_state(db, model, backend="numpy") if numpy_too else None
-    rstate = ref.initial_state(db, model) if ref is not None else None
-    cost = {k: [] for k in ("new", "new_features", "numpy", "numpy_features", "ref", "ref_features")}
+    backend where ``numpy_too``), of the reference's, and of their feature stages, all in one loop.
+
+    The controllers take turns going first from one frame to the next (the one
+    that steps a frame second finds the frame and the shared take data in the
+    cache: 10-25 % cheaper when measured in a fixed order).
+    """
+    runners = [["new", C, C.initial_state(db, model)]]
+    if numpy_too:
+        runners.append(["numpy", C, C.initial_state(db, model, backend="numpy")])
+    if ref is not None:
+        runners.append(["ref", ref, ref.initial_state(db, model)])
+    cost = {k: [] for r in runners for k in (r[0], r[0] + "_features")}
     rec = C.Recorder()
     with _FeatureTimer() as ft:
-        for fr in frames:
-            state, out = _timed_step(C, state, fr, ft, cost["new"], cost["new_features"])
-            rec.add(out)
-            if nstate is not None:
-                nstate, _ = _timed_step(C, nstate, fr, ft, cost["numpy"], cost["numpy_features"])
-            if ref is not None:
-                rstate, _ = _timed_step(ref, rstate, fr, ft, cost["ref"], cost["ref_features"])
-    state, out = C.finish(state)
+        for n, fr in enumerate(frames):
+            for j in range(len(runners)):
+                r = runners[(n + j) % len(runners)]
+                r[2], out = _timed_step(r[1], r[2], fr, ft, cost[r[0]], cost[r[0] + "_features"])
+                if r[0] == "new":
+                    rec.add(out)
+    state, out = C.finish(runners[0][2])
     rec.add(out)
     return C.run_from_state(state, rec), {k: np.array(v) for k, v in cost.items() if v}
 
