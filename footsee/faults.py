@@ -52,8 +52,9 @@ push-off); a real flight without a push-off peak or unloading (not
 physically possible) would be called dead. Measured on the project's data:
 the clean default sessions have no zero frame and no frame that fails a
 rule; the HDM05 hops and jogs put on the simulated pad leave it after
-push-off peaks of 1.2-2.4 ``W`` or with the load nearly gone
-(``tests/test_faults.py``).
+push-off peaks of 1.2-2.4 ``W`` or with the load nearly gone, but with the
+current pad simulator some of their zero runs last 0.67-1.25 s, longer than
+``flight_max`` (``tests/test_faults.py``).
 
 **Stuck sensels.** A sensel that holds the same level for
 :attr:`~FaultParams.stuck_time` (a level from :attr:`~FaultParams.stuck_level`
@@ -61,9 +62,11 @@ to just below the top) or for :attr:`~FaultParams.stuck_time_low` (a low
 non-zero level, or the top level) is stuck: it reads 0 in the frame handed
 on (``Verdict.frame``) until its reading changes. Low levels (the partial
 sensels at a footprint's rim) and the top level (a saturated heel in a deep
-squat) legitimately hold still: in the clean default data no sensel holds a
-level above 5 for 2 s, nor any level for more than 5.1 s; in the HDM05 takes
-on the simulated pad heels hold the top level for 2 s and more. Stuck
+squat) legitimately hold still: in the clean default data (database and the
+four test sessions) no sensel holds a level of 8 or more below the top for
+more than 2.3 s, nor any non-zero level below the top for more than 7.9 s; in
+the HDM05 takes on the simulated pad heels hold the top level for 2 s and
+more. Stuck
 sensels do not make the frame a fault: the frame is used without them
 (``Verdict.stuck`` counts them).
 
@@ -142,7 +145,7 @@ class FaultParams:
     edge_ratio: float = 0.6
     flight_max: float = 0.5
     load_time: float = 5.0
-    stuck_time: float = 2.0
+    stuck_time: float = 3.0
     stuck_level: int = 8
     stuck_time_low: float = 10.0
 

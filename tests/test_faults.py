@@ -212,7 +212,7 @@ def test_default_data_has_no_fault():
     from footsee.synth import sessions as S
 
     db, tests = S.load_default()
-    for take in list(db.takes) + [s.takes[0] for s in tests[:2]]:
+    for take in list(db.takes) + [s.takes[0] for s in tests]:
         vs = FL.classify(take.pressure.frames, take.pressure.spec)
         assert all(v.kind == "valid" and v.stuck == 0 for v in vs), take.name
 
