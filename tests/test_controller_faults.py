@@ -180,24 +180,25 @@ def _measure(data, make):
 
 @pytest.mark.slow
 def test_default_sessions_with_faults(default_data):
-    """Two default test sessions (50 actions): 5 % zero or saturated frames start at most 3 more actions."""
+    """Two default test sessions (50 actions): 5 % zero or saturated frames start at most 3 more actions; floods none."""
     rate0, starts0, fast0 = _measure(default_data, lambda t, k: t.pressure.frames)
     for kind in ("zero", "saturated"):
         rate, starts, fast = _measure(default_data, lambda t, k: SF.spoil(t.pressure.frames, kind, 0.05, seed=k)[0])
         assert starts <= starts0 + 3, (kind, starts, starts0)
         assert abs(rate - rate0) <= 0.04, (kind, rate, rate0)
         assert fast <= 3.0 + 1e-9
+    db, m, sessions = default_data
     for kind in ("zero", "saturated"):
-        def floods(t, k, kind=kind):
+        for k, t in enumerate(sessions):
             f = t.pressure.frames
-            out = list(f)
+            out, hit = list(f), set()
             for a, sec in ((len(f) // 4, 2.0), (len(f) // 2, 5.0)):
                 g, idx = SF.flood(f, a + 7 * k, sec, kind)
                 for i in idx:
                     out[i] = g[i]
-            return out
-        rate, starts, fast = _measure(default_data, floods)
-        assert starts <= starts0, (kind, starts, starts0)
+                hit.update(idx.tolist())
+            started = [d.event.frame for d in _starts(C.run(db, m, out))]
+            assert not hit.intersection(started), (kind, t.name, sorted(hit.intersection(started)))
 
 
 # ---------------------------------------------------------------------------------------
