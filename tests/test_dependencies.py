@@ -55,7 +55,8 @@ def _imports(folder: str) -> frozenset[str]:
 @functools.cache
 def _distributions(folder: str) -> frozenset[str]:
     dists = _packages()
-    local = {"footsee", "experiments", "tests", "benchmarks"} | {p.stem for p in (ROOT / folder).glob("*.py")}
+    local = {"footsee", "experiments", "tests", "benchmarks"} | {p.stem for p in (ROOT / folder).glob("*.py")} \
+        | {p.parent.name for p in (ROOT / "tests").glob("*/__init__.py")}  # tests/reference/: frozen references
     out = set()
     for mod in _imports(folder) - set(sys.stdlib_module_names) - local:
         assert mod in dists, f"{folder}: {mod!r} is imported but no installed distribution provides it"
