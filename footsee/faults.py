@@ -52,9 +52,9 @@ push-off); a real flight without a push-off peak or unloading (not
 physically possible) would be called dead. Measured on the project's data:
 the clean default sessions have no zero frame and no frame that fails a
 rule; the HDM05 hops and jogs put on the simulated pad leave it after
-push-off peaks of 1.2-2.4 ``W`` or with the load nearly gone, but with the
-current pad simulator some of their zero runs last 0.67-1.25 s, longer than
-``flight_max`` (``tests/test_faults.py``).
+push-off peaks of 1.2-2.4 ``W`` or with the load nearly gone, and some of
+their zero runs last 0.67-1.25 s, within ``flight_max`` = 1.5 s
+(``tests/test_faults.py``).
 
 **Stuck sensels.** A sensel that holds the same level for
 :attr:`~FaultParams.stuck_time` (a level from :attr:`~FaultParams.stuck_level`
@@ -127,7 +127,10 @@ class FaultParams:
         A last loaded frame touching the border and carrying at most this
         fraction of the standing load means the user was stepping off.
     flight_max
-        Longest flight phase (s); a hop or jump lasts well under a second.
+        Longest run of empty frames after a push-off that is still the user off
+        the pad (s): a hop's flight lasts well under a second, but the HDM05
+        hops and jogs on the simulated pad leave it empty for up to 1.25 s
+        (a flight and a landing beside the pad).
     load_time
         Time constant (s) of the standing load's exponential mean.
     stuck_time, stuck_level, stuck_time_low
@@ -143,7 +146,7 @@ class FaultParams:
     pushoff_window: float = 0.5
     unload_ratio: float = 0.25
     edge_ratio: float = 0.6
-    flight_max: float = 0.5
+    flight_max: float = 1.5
     load_time: float = 5.0
     stuck_time: float = 3.0
     stuck_level: int = 8

@@ -206,25 +206,31 @@ def test_default_sessions_with_faults(default_data):
 # ---------------------------------------------------------------------------------------
 @pytest.mark.slow
 def test_memory_stays_put_on_a_long_faulty_stream(db, model, take):
-    """4 minutes of pad frames with 5 % faults: Python's traced memory at 2 and at 4 minutes differ by < 0.33 MB.
+    """8 minutes of pad frames with 5 % faults, logs bounded: no growth of Python's traced memory.
 
-    (0.33 MB per 2 minutes is the 10 MB per hour of the goal; ``benchmarks/bench_soak.py`` runs the hour.)
+    Traced memory is sampled every 15 s of pad time; a single sample can catch
+    a transient (a clip being played holds its arrays), so the medians of
+    minutes 2-5 and 5-8 are compared: they differ by < 0.5 MB (the goal is
+    < 10 MB over an hour; ``benchmarks/bench_soak.py`` runs the hour).
     """
     import tracemalloc
 
     state = C.initial_state(db, model)
-    rec = C.Recorder(keep_frames=False, max_records=200)
-    marks = {}
+    rec = C.Recorder(keep_frames=False, max_records=20)
+    per_min = int(60 * SPEC.rate)
+    every = per_min // 4
+    samples = {}
     tracemalloc.start()
     try:
-        for n, fr in enumerate(SF.faulty_stream([take.pressure.frames], int(4 * 60 * SPEC.rate), 0.05), start=1):
+        for n, fr in enumerate(SF.faulty_stream([take.pressure.frames], 8 * per_min, 0.05), start=1):
             state, out = C.step(state, fr)
             rec.add(out)
-            if n in (int(2 * 60 * SPEC.rate), int(4 * 60 * SPEC.rate)):
-                marks[n] = tracemalloc.get_traced_memory()[0]
+            if n % every == 0:
+                samples[n] = tracemalloc.get_traced_memory()[0] / 2**20
     finally:
         tracemalloc.stop()
-    a, b = sorted(marks)
-    assert state.n == b and rec.n_frames == 5 * b
-    assert sum(len(v) for v in rec.logs.values()) <= 4 * 200 and sum(rec.dropped.values()) > 0
-    assert (marks[b] - marks[a]) / 2**20 < 0.33
+    assert state.n == 8 * per_min and rec.n_frames == 5 * 8 * per_min
+    assert all(len(v) <= 20 for v in rec.logs.values()) and sum(rec.dropped.values()) > 0
+    early = np.median([v for n, v in samples.items() if 2 * per_min < n <= 5 * per_min])
+    late = np.median([v for n, v in samples.items() if n > 5 * per_min])
+    assert late - early < 0.5, (early, late, samples)

@@ -193,26 +193,29 @@ class _Sink:
         self.writer, self.log_fh, self.batch = writer, log_fh, batch
         self._q: list = []
         self._root: list = []
+        self._n_q = 0
         self.n_frames = 0
         self.n_logged = 0
         if log_fh is not None:
             log_fh.write(header.encode())
 
-    def frames(self, out) -> None:
-        for f in out:
-            if f.pad_frame >= 0:  # the pre-roll is not part of the session's motion
-                self._q.append(f.quats)
-                self._root.append(f.root)
-        if len(self._q) >= self.batch:
+    def frames(self, block) -> None:
+        """Queue a :class:`~footsee.controller.FrameBlock`'s session frames (the pre-roll is not the session's)."""
+        keep = block.pad_frame >= 0
+        if keep.any():
+            self._q.append(block.quats[keep])
+            self._root.append(block.root[keep])
+            self._n_q += int(keep.sum())
+        if self._n_q >= self.batch:
             self.flush()
 
     def flush(self) -> None:
         import numpy as np
 
         if self._q:
-            self.writer.write(np.stack(self._q), np.stack(self._root))
-            self.n_frames += len(self._q)
-            self._q, self._root = [], []
+            self.writer.write(np.concatenate(self._q), np.concatenate(self._root))
+            self.n_frames += self._n_q
+            self._q, self._root, self._n_q = [], [], 0
 
     def decisions(self, run) -> None:
         """Append the decisions made since the last call to the log (a CSV stream)."""
@@ -226,19 +229,24 @@ class _Sink:
 
 
 def _stream(state, recording, sink, chunk: int):
-    """Every pad frame of ``recording`` through ``controller.step``, then ``finish``; frames to ``sink``."""
+    """Every pad frame of ``recording`` through ``controller.step``, then ``finish``; frames to ``sink``.
+
+    Returns the final state and the :class:`~footsee.controller.Recorder` of
+    the session's records (no frames: they went to the BVH).
+    """
     from .. import controller as C
 
+    rec = C.Recorder(keep_frames=False)
     for block, _ in recording.chunks(chunk):
         for frame in block:
             state, out = C.step(state, frame)
-            sink.frames(out)
-        sink.decisions(C.run_from_state(state, ()))
+            sink.frames(rec.add(out).frames)
+        sink.decisions(C.run_from_state(state, rec))
     state, out = C.finish(state)
-    sink.frames(out)
+    sink.frames(rec.add(out).frames)
     sink.flush()
-    sink.decisions(C.run_from_state(state, ()))
-    return state
+    sink.decisions(C.run_from_state(state, rec))
+    return state, rec
 
 
 def _model(db, args: argparse.Namespace):
@@ -270,15 +278,15 @@ def run(args: argparse.Namespace) -> int:
         if db.spec is not None and rec.spec.shape != db.spec.shape:
             print(f"warning: the recording's pad is {rec.spec.shape}, the database's {db.spec.shape}; "
                   "every frame will be logged as a gap")
-        writer = stack.enter_context(BvhSpoolWriter(args.out, state.lib.skeleton, state.lib.rate,
+        writer = stack.enter_context(BvhSpoolWriter(args.out, state.session.kin.skeleton, state.session.timing.rate,
                                                     name=Path(args.out).stem))
         log_fh = None
         if args.log is not None and not rec.segments:  # with labels the truth needs every decision: at the end
             log_fh = stack.enter_context(atomic_write(args.log))
         sink = _Sink(writer, log_fh, C.run_from_state(state, ()).decision_table().to_csv(index=False))
-        state = _stream(state, rec, sink, chunk=CHUNK_FRAMES)
+        state, records = _stream(state, rec, sink, chunk=CHUNK_FRAMES)
         segments, n_pad = rec.segments, rec.n_frames
-    run_ = C.run_from_state(state, ())
+    run_ = C.run_from_state(state, records)
     _report(run_, sink.n_frames, n_pad, Path(args.out), segments, rparams.look_back)
     if args.log is not None:
         if segments:
