@@ -17,7 +17,10 @@ different body with another tempo and style (the default benchmark: recognition
 across performers, harder than the paper's). :func:`same_performer_sessions`
 are four more sessions of the same length by the database's own performer,
 from other seeds: the paper's protocol (§7: "same performer as the
-database"). :func:`ensure_default` caches all of them under ``data/default/``.
+database"). :func:`enrolment_session` (beyond the paper) is one labelled take, at most 3 minutes, in
+which the test performer performs every class once, from seeds of its own (motion and pad noise),
+disjoint from the test sessions': what a new user records to enrol. :func:`ensure_default` caches all
+of them under ``data/default/``.
 """
 
 from __future__ import annotations
@@ -52,6 +55,9 @@ __all__ = [
     "same_performer_session",
     "same_performer_sessions",
     "load_same_performer",
+    "enrolment_session",
+    "load_enrolment",
+    "ENROLMENT_SECONDS",
     "load_default",
     "small_example",
     "ensure_default",
@@ -61,14 +67,17 @@ __all__ = [
 
 RATIO = 5  # motion frames per pad frame (60 Hz / 12 Hz)
 RATE_HZ = 60.0  # the behaviours' motion rate
-#: Fixed seeds of the default data: database takes, the four test sessions (the other performer), and
-#: the four sessions of the paper's own protocol (the database's performer).
+#: Fixed seeds of the default data: database takes, the four test sessions (the other performer),
+#: the four sessions of the paper's own protocol (the database's performer), and the test
+#: performer's enrolment session (its pad noise is seeded by the next integer, as every session's).
 DEFAULT_SEEDS = {"database": 20030726, "sessions": (7101, 7102, 7103, 7104),
-                 "same_performer_sessions": (8101, 8102, 8103, 8104)}
+                 "same_performer_sessions": (8101, 8102, 8103, 8104), "enrolment": 9101}
 DEFAULT_DB_TAKES = 3
 DEFAULT_DB_SECONDS = 330.0  # 5.5 minutes (§7)
 DEFAULT_DB_ACTIONS = 49
 DEFAULT_SESSION_SECONDS = 170.0
+#: Length of the enrolment session: every class once in at most 3 minutes (quiet standing included).
+ENROLMENT_SECONDS = 170.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -241,12 +250,23 @@ def same_performer_sessions(spec: PadSpec = PAPER_PAD, seconds: float = DEFAULT_
     return [same_performer_session(n, spec, seconds, pad_params, seed=int(s)) for n, s in enumerate(seeds, start=1)]
 
 
+def enrolment_session(spec: PadSpec = PAPER_PAD, seconds: float = ENROLMENT_SECONDS,
+                      subject: Subject = TEST_SUBJECT, pad_params: PadModelParams | None = None,
+                      seed: int | None = None) -> Database:
+    """The enrolment session (beyond the paper): ``subject`` (default the test performer) performs every
+    class once, in random order, in one labelled take of ``seconds`` (default 170 s, under 3 minutes), from
+    ``DEFAULT_SEEDS["enrolment"]`` (motion) and the next integer (pad noise) unless ``seed``: no motion and
+    no noise shared with the test sessions."""
+    seed = DEFAULT_SEEDS["enrolment"] if seed is None else seed
+    return default_session(1, spec, seconds, subject, pad_params, seed=seed, name="enrolment")
+
+
 def ensure_default(out: str | Path | None = None, rebuild: bool = False, progress: bool = True) -> dict[str, Path]:
     """Build (or reuse) the default database and sessions under ``out`` (default ``data/default``).
 
     Returns the paths of ``db``, ``session_1`` ... ``session_4`` (the other
-    performer) and ``same_performer_1`` ... ``same_performer_4`` (the paper's
-    protocol). A cached build is reused when its manifest matches the current
+    performer), ``same_performer_1`` ... ``same_performer_4`` (the paper's
+    protocol) and ``enrolment`` (the other performer's enrolment session). A cached build is reused when its manifest matches the current
     seeds and format.
     """
     out = Path(out) if out is not None else data_dir() / "default"
@@ -256,6 +276,7 @@ def ensure_default(out: str | Path | None = None, rebuild: bool = False, progres
         builders[f"session_{n}"] = partial(default_session, n)
     for n in range(1, len(DEFAULT_SEEDS["same_performer_sessions"]) + 1):
         builders[f"same_performer_{n}"] = partial(same_performer_session, n)
+    builders["enrolment"] = enrolment_session
     paths = {n: out / f"{n}.fsdb" for n in builders}
     manifest = out / "manifest.json"
     want = {"seeds": {k: (list(v) if isinstance(v, tuple) else v) for k, v in DEFAULT_SEEDS.items()},
@@ -297,6 +318,11 @@ def load_same_performer(out: str | Path | None = None) -> list[Database]:
     """The four sessions of the paper's protocol, by the database's performer (built on first use)."""
     paths = ensure_default(out, progress=False)
     return [load_database(paths[k]) for k in sorted(paths) if k.startswith("same_performer_")]
+
+
+def load_enrolment(out: str | Path | None = None) -> Database:
+    """The test performer's enrolment session (built with the default data on first use)."""
+    return load_database(ensure_default(out, progress=False)["enrolment"])
 
 
 def small_example(seed: int = 1, n_session_actions: int = 8, subject: Subject = TEST_SUBJECT,
