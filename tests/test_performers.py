@@ -195,3 +195,14 @@ def test_augment_caches_and_keys_on_the_content(mini, tmp_path):
     virtual = virtual_databases(mini, n=1, seed=5, cache_dir=tmp_path)
     assert len(sorted(tmp_path.glob("*.fsdb"))) == 4 and len(virtual) == 1
     assert database_key(mini) != database_key(virtual[0])
+
+
+def test_doctests():
+    import doctest
+
+    import footsee.synth.performers as performers
+    import footsee.synth.resimulate as resim
+
+    for module in (performers, resim):
+        res = doctest.testmod(module)
+        assert res.attempted > 0 and res.failed == 0, module.__name__
