@@ -34,7 +34,11 @@ features before a model is built or a session recognized:
   first ``calibration`` seconds of quiet standing (the user steps on the pad
   and stands still, as every session here begins) are the user's reference;
   contact areas become ratios to it, Hu moments differences from it;
-* ``"+coplog"`` (either of the above) -- the COP velocity compressed as
+* ``"+size"`` (either of the above) -- the size-dependent features (COP
+  velocities and offsets, contact areas) re-expressed in a reference body's
+  units by the size the pad measured on the session's own first seconds
+  of quiet stance (:mod:`footsee.body_size`), before the normalization;
+* ``"+coplog"`` (any of the above) -- the COP velocity compressed as
   ``sign(v) log(1 + |v| / 0.1 m/s)``: its distribution over real takes is
   heavy-tailed (kurtosis ~50: a foot that lifts moves the COP by a foot's
   width within one pad frame), so a few frames would dominate eq. 1's
@@ -99,13 +103,15 @@ class FeatureTransform:
     normalization, :mod:`footsee.normalization`, calibrated on the first
     ``calibration`` seconds of each session). ``cop``: ``"raw"`` or ``"log"``
     -- the COP velocity compressed as ``sign(v) log(1 + |v| / cop_scale)``
-    (module docstring).
+    (module docstring). ``size``: normalize by the body size read off the
+    pad first (:func:`footsee.body_size.size_features`).
     """
 
     kind: str = "none"
     calibration: float = 1.0
     cop: str = "raw"
     cop_scale: float = 0.1
+    size: bool = False
 
     def __post_init__(self) -> None:
         if self.kind not in TRANSFORMS:
@@ -119,17 +125,17 @@ class FeatureTransform:
 
     @classmethod
     def parse(cls, text: str) -> "FeatureTransform":
-        """``"none"``, ``"quiet"``, ``"none+coplog"``, ``"quiet+coplog"``."""
+        """``"none"`` or ``"quiet"``, then optionally ``"+size"`` and / or ``"+coplog"`` (``"quiet+size+coplog"``)."""
         parts = str(text).split("+")
         cop = "log" if "coplog" in parts[1:] else "raw"
-        bad = [x for x in parts[1:] if x != "coplog"]
+        bad = [x for x in parts[1:] if x not in ("coplog", "size")]
         if bad:
             raise ValidationError(f"FeatureTransform: unknown part {bad[0]!r} in {text!r}")
-        return cls(parts[0], cop=cop)
+        return cls(parts[0], cop=cop, size="size" in parts[1:])
 
     @property
     def name(self) -> str:
-        return self.kind + ("+coplog" if self.cop == "log" else "")
+        return self.kind + ("+size" if self.size else "") + ("+coplog" if self.cop == "log" else "")
 
     def normalization(self, pad_rate: float = 12.0) -> NormalizationParams:
         """The pipeline's per-user normalization this transform asks for."""
@@ -138,7 +144,11 @@ class FeatureTransform:
         return NormalizationParams(mode="quiet", calibration_frames=max(1, int(round(self.calibration * pad_rate))))
 
     def __call__(self, fs: FeatureSet) -> FeatureSet:
-        """The part applied to the features themselves (the COP compression); normalization follows in the pipeline."""
+        """The part applied to the features themselves (body size, COP compression); normalization follows in the pipeline."""
+        if self.size:
+            from .body_size import size_features
+
+            fs = size_features(fs)
         if self.cop == "raw":
             return fs
         x = np.array(fs.vector, dtype=float)
@@ -148,7 +158,7 @@ class FeatureTransform:
 
     def to_dict(self) -> dict:
         return {"kind": self.kind, "calibration": self.calibration, "cop": self.cop, "cop_scale": self.cop_scale,
-                "name": self.name}
+                "size": self.size, "name": self.name}
 
 
 # ---------------------------------------------------------------------------

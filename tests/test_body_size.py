@@ -139,3 +139,14 @@ def test_doctests():
 
     res = doctest.testmod(module)
     assert res.attempted > 0 and res.failed == 0
+
+
+def test_protocols_switch_it_on_as_a_feature_transform(scaled):
+    from footsee.protocols import FeatureTransform
+
+    t = FeatureTransform.parse("quiet+size+coplog")
+    assert t.size and t.cop == "log" and t.name == "quiet+size+coplog" and t.to_dict()["size"]
+    assert not FeatureTransform.parse("quiet").size
+    fs = scaled[0.88]
+    np.testing.assert_array_equal(FeatureTransform.parse("none+size")(fs).vector, normalize_size(fs))
+    np.testing.assert_array_equal(FeatureTransform.parse("none")(fs).vector, fs.vector)

@@ -206,3 +206,27 @@ def test_doctests():
     for module in (performers, resim):
         res = doctest.testmod(module)
         assert res.attempted > 0 and res.failed == 0, module.__name__
+
+
+def test_plantar_box_keeps_the_footprints_within_the_real_feet_spread():
+    """The sampled plantar shape stays validated: at every corner of the box, its centre and random points
+    inside it, the calibration's footprint statistics lie within 2 SD (between real feet, in quadrature with
+    a subject's step-to-step spread) of the MUN104 template's."""
+    import itertools
+
+    from footsee import calibration as C
+
+    box = {r.name: (r.low, r.high) for r in PERFORMER_RANGES if r.name in C.PARAMETER_NAMES}
+    lo = np.array([box[n][0] for n in C.PARAMETER_NAMES])
+    hi = np.array([box[n][1] for n in C.PARAMETER_NAMES])
+    assert np.all(lo < C.DEFAULT_THETA) and np.all(C.DEFAULT_THETA < hi)
+    corners = np.array([np.where(bits, hi, lo) for bits in itertools.product([False, True], repeat=len(lo))])
+    inside = np.random.default_rng(0).uniform(lo, hi, size=(32, len(lo)))
+    thetas = np.vstack([corners, 0.5 * (lo + hi), inside])
+    stats = C.load_stats()
+    z = (C.forward_model().statistics(thetas) - stats.values) / stats.sigma
+    assert np.abs(z).max() < 2.0
+    # a wider box (the calibration's whole prior) does leave that spread
+    wide = np.array([np.where(b, [p.high for p in C.PARAMETERS], [p.low for p in C.PARAMETERS])
+                     for b in itertools.product([False, True], repeat=len(lo))])
+    assert np.abs((C.forward_model().statistics(wide) - stats.values) / stats.sigma).max() > 2.0

@@ -189,14 +189,14 @@ PERFORMER_RANGES: tuple[ParameterRange, ...] = (
     _r("pad_dz", -0.05, 0.05, "m", "where the performer stands on the pad, front-back (+-5 cm)", "pad", "all", False),
     _r("pad_yaw", -10 * _DEG, 10 * _DEG, "deg", "the performer's facing on the pad (the issue's +-10 deg)",
        "pad", "all", False, 1 / _DEG),
-    _r("heel_scale", 0.85, 1.15, "x",
-       "calibration.PARAMETERS heel_scale (prior 0.6-1.4); this sub-box keeps the footprint statistics "
-       "within 2 SD of the real feet's (figures/calibration_stats.json; tested)", "pad", "all", False),
-    _r("forefoot_scale", 0.85, 1.15, "x", "calibration.PARAMETERS forefoot_scale (prior 0.6-1.4); as above",
+    _r("heel_scale", 0.90, 1.10, "x",
+       "calibration.PARAMETERS heel_scale (prior 0.6-1.4); this sub-box keeps the calibration's footprint "
+       "statistics within 2 SD of the real feet's (figures/calibration_stats.json; corners 1.9 SD at most, tested)", "pad", "all", False),
+    _r("forefoot_scale", 0.90, 1.10, "x", "calibration.PARAMETERS forefoot_scale (prior 0.6-1.4); as above",
        "pad", "all", False),
-    _r("midfoot_amplitude", 0.15, 0.40, "-", "calibration.PARAMETERS midfoot_amplitude (prior 0.02-0.7, "
+    _r("midfoot_amplitude", 0.15, 0.32, "-", "calibration.PARAMETERS midfoot_amplitude (prior 0.02-0.7, "
        "default 0.25); as above", "pad", "all", False),
-    _r("midfoot_half_width", 0.15, 0.28, "-", "calibration.PARAMETERS midfoot_half_width (prior 0.08-0.40, "
+    _r("midfoot_half_width", 0.17, 0.25, "-", "calibration.PARAMETERS midfoot_half_width (prior 0.08-0.40, "
        "default 0.21); as above", "pad", "all", False),
     _r("gain_sd", 0.03, 0.10, "-", "fixed-pattern gain spread per sensel (XSensor quotes +-5-10 % accuracy)",
        "pad", "all", False),
