@@ -102,9 +102,9 @@ def default_corpus(database, sessions=(), performer: str = "database", session_p
     from ..pipeline import take_features
 
     takes, perf = [], []
-    for t in database.takes:
+    for t in database.takes:  # a virtual performer's take names its performer (footsee.synth.augment)
         takes.append(LabelledFeatures(t.name, take_features(t, features).vector, tuple(t.segments)))
-        perf.append(performer)
+        perf.append(t.performer if getattr(t, "performer", "") and t.performer.startswith("vp") else performer)
     for s in sessions:
         for t in s.takes:
             name = t.name if len(s.takes) == 1 else f"{s.name}/{t.name}"
