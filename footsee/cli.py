@@ -83,8 +83,16 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     rp = RecognitionParams(**recognizer_overrides(args))
     db = load_database(args.db)
     sessions = [load_database(s) for s in args.sessions]
-    model = model_from_database(db, rp, matcher=args.matcher)
-    ev = evaluate_sessions(model, sessions)
+    if args.matcher == "learned" or args.enrol:  # the learned label stage (footsee.learned)
+        from .learned.pipeline import DEFAULT_VIRTUAL, evaluate_learned, learned_model
+
+        enrol = [load_database(f) for f in args.enrol or ()]
+        virtual = DEFAULT_VIRTUAL if args.virtual is None else args.virtual
+        model, labeller = learned_model(db, rp, n_virtual=virtual, enrol=enrol, workers=2)
+        ev = evaluate_learned(model, labeller, sessions)
+    else:
+        model = model_from_database(db, rp, matcher=args.matcher)
+        ev = evaluate_sessions(model, sessions)
     _print_evaluation(ev)
     if args.json:
         out = ev.to_dict()
@@ -116,7 +124,11 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--threshold", type=float, default=None,
                    help="activity threshold (default: the chi-square 0.999 quantile, one dof per feature: "
                         "36.12 for the 14 default features)")
-    e.add_argument("--matcher", default=None, help="hat (default), dtw or frame")
+    e.add_argument("--matcher", default=None, help="hat (default), dtw, frame or learned")
+    e.add_argument("--enrol", type=Path, nargs="+", default=None, metavar="FILE",
+                   help="labelled enrolment take(s) of the user (.fsdb): the learned label stage adapts to them")
+    e.add_argument("--virtual", type=int, default=None, metavar="N",
+                   help="virtual performers in the learned stage's training set (default 8)")
     from .cli_evaluate import TEMPO_VARIANTS_HELP, add_mocap_arguments
 
     e.add_argument("--tempo-variants", type=float, nargs="*", default=None, metavar="RATE", help=TEMPO_VARIANTS_HELP)

@@ -98,6 +98,24 @@ def _print(result) -> None:
           f"{result.seconds:.1f} s")
 
 
+def _learned_protocol(protocol, sessions, test, transform, rparams):
+    """A real-mocap protocol with the learned label stage (:func:`footsee.learned.pipeline.evaluate_corpus_protocol`)."""
+    from .errors import ValidationError
+    from .learned.corpus import corpus_from_sessions
+    from .learned.pipeline import evaluate_corpus_protocol
+    from .protocols import FeatureTransform, ProtocolResult, default_transform
+
+    tr = FeatureTransform.parse(transform or default_transform(protocol))
+    if tr.cop != "raw":
+        raise ValidationError(f"--matcher learned takes the transforms none and quiet, not {tr.name}")
+    t0 = time.perf_counter()
+    corpus = corpus_from_sessions(sessions)
+    ev = evaluate_corpus_protocol(protocol, corpus, rparams, tr.normalization(),
+                                  test=None if test is None else corpus_from_sessions(test))
+    performers = tuple(sorted(set(corpus.performers) | (set() if test is None else {s.performer for s in test})))
+    return ProtocolResult(protocol, "learned", tr, ev, time.perf_counter() - t0, 0, performers)
+
+
 def run_mocap_evaluation(args: argparse.Namespace) -> int:
     """Run the evaluation the arguments ask for; returns the exit code (0 ok, 2 usage error).
 
@@ -125,7 +143,8 @@ def run_mocap_evaluation(args: argparse.Namespace) -> int:
     matcher = getattr(args, "matcher", None) or "hat"
     protocol = "train-test" if mocap is None else (getattr(args, "protocol", None) or "same-subject")
     try:
-        rparams = replace(default_params(protocol), matcher=matcher, **recognizer_overrides(args))
+        rparams = replace(default_params(protocol), matcher="hat" if matcher == "learned" else matcher,
+                          **recognizer_overrides(args))
         rules = load_label_rules(getattr(args, "labels", None))
         mirror = not getattr(args, "no_mirror", False)
         seed = int(getattr(args, "seed", 0) or 0)
@@ -138,15 +157,21 @@ def run_mocap_evaluation(args: argparse.Namespace) -> int:
                 print(f"evaluate: no labelled takes below {mocap}", file=sys.stderr)
                 return 2
             sessions = prepare(takes, seed=seed, workers=workers)
-            result = run_protocol(protocol, sessions, matcher, transform, rparams)
+            if matcher == "learned":
+                result = _learned_protocol(protocol, sessions, None, transform, rparams)
+            else:
+                result = run_protocol(protocol, sessions, matcher, transform, rparams)
         else:
             train = load_real_takes(train_dir, rules, mirror=mirror)
             test = load_real_takes(test_dir, rules, mirror=mirror)
             if not train or not test:
                 print(f"evaluate: no labelled takes below {train_dir if not train else test_dir}", file=sys.stderr)
                 return 2
-            result = train_test(prepare(train, seed=seed, workers=workers),
-                                prepare(test, seed=seed, workers=workers), matcher, transform, rparams)
+            ptrain, ptest = prepare(train, seed=seed, workers=workers), prepare(test, seed=seed, workers=workers)
+            if matcher == "learned":
+                result = _learned_protocol("train-test", ptrain, ptest, transform, rparams)
+            else:
+                result = train_test(ptrain, ptest, matcher, transform, rparams)
     except FootSeeError as exc:
         print(f"evaluate: {exc}", file=sys.stderr)
         return 2

@@ -261,3 +261,45 @@ def test_leave_one_performer_out_never_fits_on_the_held_out_performer(monkeypatc
         assert f.chosen in cands
     s = lopo.spread(folds)
     assert s["min"] <= s["pooled"] <= s["max"] and set(s["per_performer"]) == {"a", "b", "c"}
+
+
+def test_enrolment_of_a_user_identical_to_the_database_performer_changes_nothing_material(model, labeller, world):
+    """An enrolment take by the database's own performer adds nothing new: the decisions stay (within one)."""
+    enrol = _stream(world, 300, n_rep=1, take_id="enrol")
+    enrolled = build_labeller(model, labeller.params, [enrol], 1.0, weighted={"enrol"}, weight=5.0)
+    assert enrolled.n_samples > labeller.n_samples
+    take = _stream(world, 11)
+    before = [e for e in recognize(labeller, take.features) if e.kind in DECISION_KINDS]
+    after = [e for e in recognize(enrolled, take.features) if e.kind in DECISION_KINDS]
+    acts = [s for s in take.segments if not s.is_quiet]
+    right = [sum(any(e.label == s.label and s.pad_start - 6 <= e.frame < s.pad_end for e in ev) for s in acts)
+             for ev in (before, after)]
+    assert right[0] >= len(acts) - 1 and abs(right[0] - right[1]) <= 1
+    assert abs(len(before) - len(after)) <= 1
+
+
+def test_cli_evaluate_with_the_learned_stage_and_an_enrolment(tmp_path, capsys, monkeypatch):
+    import json
+
+    monkeypatch.setenv("FOOTSEE_DATA", str(tmp_path / "data"))  # the labeller cache
+
+    from footsee.cli import main
+    from footsee.synth.sessions import small_example
+
+    db, session = small_example(seed=1, n_session_actions=4)
+    db_path, s_path = db.save(tmp_path / "db.fsdb"), session.save(tmp_path / "s.fsdb")
+    out = tmp_path / "e.json"
+    args = ["evaluate", "--db", str(db_path), "--sessions", str(s_path), "--matcher", "learned", "--virtual", "0",
+            "--json", str(out)]
+    assert main(args) == 0
+    assert list((tmp_path / "data" / "cache" / "labellers").glob("labeller-*.pkl"))
+    d = json.loads(out.read_text())
+    assert set(d) >= {"overall", "by_kind", "by_class", "confusion", "false_alarms", "params"}
+    assert d["overall"]["n"] == 4 and d["params"]["matcher"] == "learned"
+    assert d["params"]["label_stage"]["classifier"] == "extra"
+    assert main(args + ["--enrol", str(s_path)]) == 0  # the session itself as a (labelled) enrolment
+    assert json.loads(out.read_text())["overall"]["n"] == 4
+    capsys.readouterr()
+    assert main(args[:-2] + ["--enrol", str(tmp_path / "missing.fsdb")]) == 2
+    err = capsys.readouterr().err
+    assert "missing.fsdb" in err and "Traceback" not in err

@@ -31,7 +31,7 @@ from .lopo import choose, fit, kind_rate, leave_one_performer_out, run
 from .stage import LearnedParams
 
 __all__ = ["CANDIDATES", "hdm05_corpus", "default_corpora", "hdm05_cross", "hdm05_same", "default_data",
-           "grouped_folds", "run_protocols"]
+           "grouped_folds", "run_protocols", "LOOK_AHEADS", "latency_curve", "ENROL_WEIGHTS", "enrolment"]
 
 #: The settings the inner leave-one-performer-out chooses among.
 CANDIDATES = {
@@ -208,3 +208,100 @@ def _is_footwork(label: str) -> bool:
         return kind_of(label) == "footwork"
     except KeyError:
         return False
+
+
+LOOK_AHEADS = (2, 4, 6, 8, 10, 16)
+
+
+def latency_curve(protocols: Sequence[str], ks: Sequence[int] = LOOK_AHEADS, learned: LearnedParams | None = None,
+                  n_virtual: int = 8, on_row: Callable[[dict], None] | None = None) -> list[dict]:
+    """Rate and false alarms against the look-ahead ``k`` for the paper's matcher and the learned stage.
+
+    ``protocols``: ``"hdm05-cross"`` (each actor held out), ``"default"`` (the
+    default benchmark and the paper's protocol; templates from the database,
+    the classifier also on ``n_virtual`` virtual performers). The learned
+    setting is fixed (default :data:`footsee.learned.pipeline.DEFAULT_LEARNED`);
+    the output latency is ``(k + 2) / 12`` s.
+    """
+    from .pipeline import DEFAULT_LEARNED
+
+    lp = learned or DEFAULT_LEARNED
+    fit_lp = replace(lp, commit_probability=2.0, defer_until_confident=False)
+    rows = []
+
+    def emit(row):
+        rows.append(row)
+        if on_row:
+            on_row(row)
+
+    for k in ks:
+        if "hdm05-cross" in protocols:
+            corpus = hdm05_corpus()
+            rp = replace(default_params("cross-subject"), look_ahead=int(k))
+            for name, setting in (("hat", None), ("learned", fit_lp)):
+                evs = [run(fit(corpus.without([p]), rp, setting, CROSS_NORMALIZATION), corpus.of([p]), lp
+                           if setting else None) for p in corpus.performer_names]
+                emit(_curve_row("hdm05-cross", name, k, evs))
+        if "default" in protocols:
+            c = default_corpora(n_virtual)
+            rp = replace(RecognitionParams(), look_ahead=int(k))
+            norm = NormalizationParams()
+            for name, setting in (("hat", None), ("learned", fit_lp)):
+                f = fit(c["database"], rp, setting, norm, extra=c["virtual"] if setting else None)
+                for test in ("benchmark", "same"):
+                    emit(_curve_row(f"default {test}", name, k, [run(f, c[test], lp if setting else None)]))
+    return rows
+
+
+def _curve_row(protocol: str, name: str, k: int, evs) -> dict:
+    n = sum(e.n for e in evs)
+    outs = [o for e in evs for o in e.outcomes]
+    fw = [o.correct for o in outs if _is_footwork(o.label)]
+    delay = [o.decision_frame - o.pad_start for o in outs if o.decision_frame is not None]
+    return {"protocol": protocol, "matcher": name, "look_ahead": int(k), "latency_s": round((k + 2) / 12.0, 3),
+            "rate": sum(e.n_correct for e in evs) / max(n, 1), "n": n, "footwork": float(np.mean(fw)) if fw else None,
+            "false_alarms": sum(e.false_alarms for e in evs),
+            "decision_after_start_s": float(np.mean(delay)) / 12.0 if delay else None}
+
+
+ENROL_WEIGHTS = (1.0, 5.0, 20.0)
+
+
+def enrolment(corpora: dict[str, Corpus], weights: Sequence[float] = ENROL_WEIGHTS, n_inner: int = 2,
+              learned: LearnedParams | None = None, progress: Callable | None = None) -> dict:
+    """Enrolment on the default data: the weight chosen on virtual performers, then the benchmark with it.
+
+    Inner choice (never the test performer): a held-out virtual performer's
+    first take is its enrolment, its other takes the test; the classifier
+    trains on the database, the other virtual performers and that enrolment
+    weighted ``w``. The chosen weight is then used with the test performer's
+    own enrolment session (``corpora["enrolment"]``) on the default
+    benchmark, beside zero-shot (no enrolment) and the paper's matcher.
+    """
+    from .pipeline import DEFAULT_LEARNED
+
+    lp = learned or DEFAULT_LEARNED
+    fit_lp = replace(lp, commit_probability=2.0, defer_until_confident=False)
+    rp, norm = RecognitionParams(), NormalizationParams()
+    db, virtual = corpora["database"], corpora["virtual"]
+    inner: dict[float, list] = {w: [] for w in weights}
+    for p in list(virtual.performer_names)[:n_inner]:
+        mine = virtual.of([p])
+        enrol, test = mine.subset([0]), mine.subset(range(1, len(mine)))
+        for w in weights:
+            f = fit(db, rp, fit_lp, norm, extra=virtual.without([p]), enrol=enrol, enrol_weight=w)
+            inner[w].append(run(f, test, lp))
+        if progress:
+            progress(f"enrolment inner {p}: " + ", ".join(f"w={w:g} {v[-1].rate:.3f}" for w, v in inner.items()))
+    table = {w: sum(e.n_correct for e in v) / max(sum(e.n for e in v), 1) for w, v in inner.items()}
+    best = max(weights, key=lambda w: (table[w], -w))
+    out = {"chosen_weight": best, "inner": table, "evaluations": {}}
+    for name, f in (("learned + enrolment", fit(db, rp, fit_lp, norm, extra=virtual, enrol=corpora["enrolment"],
+                                                 enrol_weight=best)),
+                    ("learned, zero-shot", fit(db, rp, fit_lp, norm, extra=virtual)),
+                    ("hat", fit(db, rp, None, norm)),
+                    ("hat + enrolment templates", fit(db + corpora["enrolment"], rp, None, norm))):
+        out["evaluations"][name] = run(f, corpora["benchmark"], lp if f.labeller is not None else None)
+        if progress:
+            progress(f"enrolment benchmark {name}: {out['evaluations'][name].rate:.3f}")
+    return out

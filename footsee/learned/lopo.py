@@ -61,14 +61,23 @@ def _fit_key(lp: LearnedParams | None):
 
 
 def fit(train: Corpus, rparams: RecognitionParams, learned: LearnedParams | None,
-        normalization: NormalizationParams, extra: Corpus | None = None, extra_weight: float = 1.0) -> Fitted:
-    """The recognizer of ``rparams`` on ``train``'s takes, the labeller of ``learned`` (``extra``: added to its training)."""
+        normalization: NormalizationParams, extra: Corpus | None = None, extra_weight: float = 1.0,
+        enrol: Corpus | None = None, enrol_weight: float = 1.0) -> Fitted:
+    """The recognizer of ``rparams`` on ``train``'s takes and the labeller of ``learned``.
+
+    ``extra`` takes (virtual performers) join the labeller's training with
+    weight ``extra_weight``, ``enrol`` takes (the user's enrolment) with
+    ``enrol_weight``; the templates stay ``train``'s.
+    """
     tr = train.normalized(normalization)
     model = build_model(tr.takes, rparams)
     if learned is None:
         return Fitted(model, None, normalization)
     ex = () if extra is None else extra.normalized(normalization).takes
-    return Fitted(model, build_labeller(model, learned, ex, extra_weight), normalization)
+    en = () if enrol is None else enrol.normalized(normalization).takes
+    lab = build_labeller(model, learned, tuple(ex) + tuple(en), extra_weight,
+                         weighted={t.take_id for t in en} if en else None, weight=enrol_weight)
+    return Fitted(model, lab, normalization)
 
 
 def run(fitted: Fitted, test: Corpus, learned: LearnedParams | None = None) -> Evaluation:

@@ -132,12 +132,15 @@ def _training_takes(model: RecognitionModel, params: LearnedParams, extra: Seque
 
 
 def build_labeller(model: RecognitionModel, params: LearnedParams = LearnedParams(),
-                   extra: Sequence[LabelledFeatures] = (), extra_weight: float = 1.0) -> Labeller:
-    """Fit the label stage on the model's recorded takes (and ``extra`` takes, weighted ``extra_weight``).
+                   extra: Sequence[LabelledFeatures] = (), extra_weight: float = 1.0,
+                   weighted: set | None = None, weight: float = 1.0) -> Labeller:
+    """Fit the label stage on the model's recorded takes and ``extra`` takes.
 
     Growing windows of every action at every decision length ``m = 0 ..
     max_defer`` of the model's settings, at each onset shift, for each
     tempo of ``tempo_augment``, plus the rejections (:func:`footsee.learned.samples.training_samples`).
+    The windows of ``extra`` weigh ``extra_weight``; those of the takes whose
+    ids are in ``weighted`` weigh ``weight`` (an enrolment).
     """
     p = model.params
     if model.position_matcher is None:
@@ -145,12 +148,14 @@ def build_labeller(model: RecognitionModel, params: LearnedParams = LearnedParam
     spec = WindowSpec(p.look_back, p.look_ahead, p.max_defer)
     takes, groups = _training_takes(model, params, extra)
     samples = training_samples(takes, model.quiet, spec, params.shifts, params.rejections, groups)
-    extra_ids = {t.take_id for t in extra}
-    weight = None
+    w = np.ones(len(samples))
     if extra and extra_weight != 1.0:
-        weight = np.where(np.isin(samples.groups, list(extra_ids)), float(extra_weight), 1.0)
+        w[np.isin(samples.groups, [t.take_id for t in extra])] = float(extra_weight)
+    if weighted:
+        w[np.isin(samples.groups, sorted(weighted))] = float(weight)
     kw = {"n_trees": int(params.n_trees)} if params.classifier in ("forest", "extra") else {}
-    clf = fit_classifier(samples, params.classifier, params.summary, params.seed, sample_weight=weight, **kw)
+    clf = fit_classifier(samples, params.classifier, params.summary, params.seed,
+                         sample_weight=None if np.all(w == 1.0) else w, **kw)
     rows_of: dict[str, np.ndarray] = {}
     labels = np.array([model.templates[int(t)].label for t in _position_templates(model)])
     for lab in set(labels.tolist()):
