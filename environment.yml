@@ -13,7 +13,7 @@ dependencies:
   - pyvista>=0.43
   - emcee>=3.1
   - scikit-image>=0.22
-  - scikit-learn>=1.4  # the experiments extra (classifier ceilings)
+  - scikit-learn>=1.4  # the learned label stage (footsee.learned)
   - tqdm>=4.66
   - imageio>=2.31
   - imageio-ffmpeg>=0.4.9

@@ -8,7 +8,7 @@ leave-one-performer-out over the training performers only):
 * ``hdm05-same``: each actor's recordings in grouped folds (a take and its
   mirror together), with the setting chosen for that actor above;
 * ``default``: the default database plus virtual performers
-  (:func:`footsee.synth.augment.augment`) as the training side, settings
+  (:func:`footsee.synth.augment.augment`, 8 by default) as the training side, settings
   chosen by holding out virtual performers; tested on the default benchmark
   (another performer, never seen in the choice) and on the paper's protocol
   (the database performer's own sessions).
@@ -38,7 +38,7 @@ def main(argv=None) -> int:
     ap.add_argument("--protocols", default="hdm05-cross,hdm05-same,default")
     ap.add_argument("--candidates", default=",".join(CANDIDATES))
     ap.add_argument("--out", default=str(PROJECT_ROOT / "figures"))
-    ap.add_argument("--virtual", type=int, default=16, help="virtual performers of the default data (default 16)")
+    ap.add_argument("--virtual", type=int, default=8, help="virtual performers of the default data (default 8)")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     rows, doc = run_protocols(args.protocols.split(","), args.candidates.split(","), n_virtual=args.virtual,

@@ -189,7 +189,7 @@ def classifier_labels(train: Sequence[ActionSample], test: Sequence[ActionSample
     ``"forest"``: a random forest of 300 trees (``random_state=seed``) on the
     raw :func:`segment_summary` values; ``"logistic"``: multinomial logistic
     regression (L2, C = 1) on standardized summaries. Needs scikit-learn
-    (``pip install footsee[experiments]``).
+    (a core dependency).
     """
     if classifier not in CLASSIFIERS:
         raise ValidationError(f"classifier must be one of {CLASSIFIERS}, got {classifier!r}")
@@ -206,7 +206,7 @@ def classifier_labels(train: Sequence[ActionSample], test: Sequence[ActionSample
         from sklearn.pipeline import make_pipeline
         from sklearn.preprocessing import StandardScaler
     except ImportError as exc:  # pragma: no cover - depends on the installation
-        raise ImportError("classifier_labels needs scikit-learn: pip install 'footsee[experiments]'") from exc
+        raise ImportError("classifier_labels needs scikit-learn: pip install scikit-learn") from exc
     Xtr = np.stack([segment_summary(s, n_points) for s in train])
     Xte = np.stack([segment_summary(s, n_points) for s in test])
     ytr = [s.label for s in train]

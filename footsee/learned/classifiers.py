@@ -106,7 +106,10 @@ class _MiniRocket:
         return np.asarray(self.rocket.transform(np.ascontiguousarray(X.transpose(0, 2, 1))))
 
     def fit(self, X, y):
-        from aeon.transformations.collection.convolution_based import MiniRocket
+        try:
+            from aeon.transformations.collection.convolution_based import MiniRocket
+        except ImportError as exc:  # pragma: no cover - depends on the installation
+            raise ImportError("the minirocket candidate needs aeon: pip install 'footsee[timeseries]'") from exc
         from sklearn.linear_model import LogisticRegression
         from sklearn.pipeline import make_pipeline
         from sklearn.preprocessing import StandardScaler

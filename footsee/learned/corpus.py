@@ -104,7 +104,7 @@ def default_corpus(database, sessions=(), performer: str = "database", session_p
     takes, perf = [], []
     for t in database.takes:  # a virtual performer's take names its performer (footsee.synth.augment)
         takes.append(LabelledFeatures(t.name, take_features(t, features).vector, tuple(t.segments)))
-        perf.append(t.performer if getattr(t, "performer", "") and t.performer.startswith("vp") else performer)
+        perf.append(t.performer if str(getattr(t, "performer", "")).startswith("virtual") else performer)
     for s in sessions:
         for t in s.takes:
             name = t.name if len(s.takes) == 1 else f"{s.name}/{t.name}"

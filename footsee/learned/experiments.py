@@ -31,7 +31,8 @@ from .lopo import choose, fit, kind_rate, leave_one_performer_out, run
 from .stage import LearnedParams
 
 __all__ = ["CANDIDATES", "hdm05_corpus", "default_corpora", "hdm05_cross", "hdm05_same", "default_data",
-           "grouped_folds", "run_protocols", "LOOK_AHEADS", "latency_curve", "ENROL_WEIGHTS", "enrolment"]
+           "grouped_folds", "run_protocols", "LOOK_AHEADS", "latency_curve", "ENROL_WEIGHTS", "enrolment",
+           "COMPARED", "candidate_table"]
 
 #: The settings the inner leave-one-performer-out chooses among.
 CANDIDATES = {
@@ -53,7 +54,7 @@ def hdm05_corpus(workers: int = 2) -> Corpus:
     return cached_corpus("hdm05_seed0", lambda: mocap_corpus(folder, workers=workers))
 
 
-def default_corpora(n_virtual: int = 16, workers: int = 2) -> dict[str, Corpus]:
+def default_corpora(n_virtual: int = 8, workers: int = 2) -> dict[str, Corpus]:
     """``database`` (the default database), ``virtual`` (its re-simulations), ``benchmark``, ``same``, ``enrolment``."""
     from ..database import Database
     from ..synth.augment import augment
@@ -121,7 +122,7 @@ def hdm05_same(corpus: Corpus, chosen: dict[str, LearnedParams], k: int = 5,
     return out
 
 
-def default_data(corpora: dict[str, Corpus], candidates: Sequence[str], n_inner: int = 3,
+def default_data(corpora: dict[str, Corpus], candidates: Sequence[str], n_inner: int = 2,
                  rparams: RecognitionParams | None = None, progress: Callable | None = None) -> dict:
     """Templates from the database, classifier from database + virtual performers; chosen on held-out virtual ones."""
     rp = rparams or RecognitionParams()
@@ -163,7 +164,7 @@ def default_data(corpora: dict[str, Corpus], candidates: Sequence[str], n_inner:
     return {"chosen": best, "inner": summary, "evaluations": evals, "fitted": fitted}
 
 
-def run_protocols(protocols: Sequence[str], candidates: Sequence[str], n_virtual: int = 16,
+def run_protocols(protocols: Sequence[str], candidates: Sequence[str], n_virtual: int = 8,
                   progress: Callable | None = None) -> tuple[list[dict], dict]:
     """Every protocol asked for: rows of the csv and the json document."""
     rows, doc = [], {}
@@ -305,3 +306,74 @@ def enrolment(corpora: dict[str, Corpus], weights: Sequence[float] = ENROL_WEIGH
         if progress:
             progress(f"enrolment benchmark {name}: {out['evaluations'][name].rate:.3f}")
     return out
+
+
+#: (classifier, summary) pairs the offline comparison measures.
+COMPARED = (("extra", "both"), ("extra", "stats"), ("extra", "frames"), ("forest", "both"), ("forest", "stats"),
+            ("hgb", "stats"), ("logistic", "stats"), ("ridge", "stats"), ("minirocket", "frames"))
+
+
+def candidate_table(folds: Sequence[tuple[str, Sequence, Sequence, object]], compared=COMPARED,
+                    ms: Sequence[int] = (0, 6, 12), spec=None, tempo: Sequence[float] = (0.8, 1.25),
+                    progress: Callable | None = None) -> list[dict]:
+    """Offline accuracy of each candidate on test actions at their onset, ``m`` frames of deferral later.
+
+    ``folds``: ``(name, train takes, test takes, quiet model)``; the training
+    windows are :func:`footsee.learned.samples.training_samples` of the train
+    takes and their ``tempo`` variants. Per candidate: the pooled accuracy at
+    every ``m`` (the footwork share too), the fit time summed over folds and
+    the one-window prediction time of its fast form
+    (:func:`footsee.learned.compiled.compile_estimator`).
+    """
+    import time
+
+    from ..recognition import tempo_variant
+    from .classifiers import fit_classifier
+    from .compiled import compile_estimator
+    from .samples import WindowSpec, onset_samples, training_samples
+
+    spec = spec or WindowSpec(6, 10, 12)
+    prepared = []
+    for name, train, test, quiet in folds:
+        takes = list(train) + [tempo_variant(t, r) for r in tempo for t in train]
+        groups = [t.take_id for t in train] * (1 + len(tempo))
+        prepared.append((name, training_samples(takes, quiet, spec, groups=groups),
+                         {m: onset_samples(test, quiet, spec, m) for m in ms}))
+    rows = []
+    for clf_name, summary in compared:
+        hits = {m: [] for m in ms}
+        fw = {m: [] for m in ms}
+        t_fit, t_one = 0.0, []
+        for _, tr, tests in prepared:
+            t0 = time.perf_counter()
+            try:
+                clf = fit_classifier(tr, clf_name, summary)
+            except ImportError as exc:  # minirocket needs aeon (the timeseries extra)
+                if progress:
+                    progress(f"{clf_name}: skipped ({exc})")
+                break
+            t_fit += time.perf_counter() - t0
+            fast = compile_estimator(clf.estimator)
+            for m, ts in tests.items():
+                ok = np.array(clf.predict(ts.X, ts.m)) == ts.labels
+                hits[m] += ok.tolist()
+                fw[m] += ok[[_is_footwork(lab) for lab in ts.labels]].tolist()
+            x = ts.X[:1]
+            for _ in range(20):
+                t0 = time.perf_counter()
+                if clf_name == "minirocket":
+                    clf.proba(x, [12])
+                else:
+                    fast.predict_proba(clf.features(x, [12]))
+                t_one.append(time.perf_counter() - t0)
+        if not hits[ms[0]]:
+            continue
+        row = {"classifier": clf_name, "summary": summary, "fit_s": round(t_fit, 1),
+               "predict_one_ms": float(np.median(t_one)) * 1e3}
+        for m in ms:
+            row[f"m{m}"] = float(np.mean(hits[m]))
+            row[f"m{m}_footwork"] = float(np.mean(fw[m])) if fw[m] else None
+        rows.append(row)
+        if progress:
+            progress(str(row))
+    return rows

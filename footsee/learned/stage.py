@@ -56,7 +56,10 @@ class LearnedParams:
     ``rejections``: train a quiet-standing class on triggers outside actions;
     ``commit_probability``: early commitment (> 1: never early);
     ``defer_until_confident``: the recognizer waits up to ``max_defer``
-    before committing by itself; ``seed``: the classifier's seed.
+    before committing by itself; ``max_windows``: at most this many training
+    windows, drawn at random (seeded) when there are more (virtual performers
+    multiply them; the build time grows with their number); ``seed``: the
+    classifier's and that draw's seed.
     """
 
     classifier: str = "extra"
@@ -67,6 +70,7 @@ class LearnedParams:
     rejections: bool = True
     commit_probability: float = 2.0
     defer_until_confident: bool = False
+    max_windows: int = 30000
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -76,6 +80,8 @@ class LearnedParams:
             raise ValidationError(f"LearnedParams: summary must be one of {SUMMARIES}, got {self.summary!r}")
         if int(self.n_trees) < 1:
             raise ValidationError(f"LearnedParams: n_trees must be >= 1, got {self.n_trees}")
+        if int(self.max_windows) < 1:
+            raise ValidationError(f"LearnedParams: max_windows must be >= 1, got {self.max_windows}")
         if not self.commit_probability > 0:
             raise ValidationError(f"LearnedParams: commit_probability must be > 0, got {self.commit_probability}")
         object.__setattr__(self, "shifts", tuple(int(v) for v in self.shifts))
@@ -85,7 +91,8 @@ class LearnedParams:
         return {"classifier": self.classifier, "summary": self.summary, "n_trees": self.n_trees,
                 "shifts": list(self.shifts), "tempo_augment": list(self.tempo_augment),
                 "rejections": self.rejections, "commit_probability": self.commit_probability,
-                "defer_until_confident": self.defer_until_confident, "seed": self.seed}
+                "defer_until_confident": self.defer_until_confident, "max_windows": self.max_windows,
+                "seed": self.seed}
 
 
 def learned_recognition_params(rparams: RecognitionParams, params: LearnedParams) -> RecognitionParams:
@@ -148,6 +155,12 @@ def build_labeller(model: RecognitionModel, params: LearnedParams = LearnedParam
     spec = WindowSpec(p.look_back, p.look_ahead, p.max_defer)
     takes, groups = _training_takes(model, params, extra)
     samples = training_samples(takes, model.quiet, spec, params.shifts, params.rejections, groups)
+    if len(samples) > params.max_windows:  # the enrolment's windows are all kept
+        mine = np.isin(samples.groups, sorted(weighted or ()))
+        rest = np.flatnonzero(~mine)
+        n = max(params.max_windows - int(mine.sum()), 0)
+        keep = np.random.default_rng(params.seed).choice(rest, min(n, rest.size), replace=False)
+        samples = samples.select(np.sort(np.concatenate([np.flatnonzero(mine), keep])))
     w = np.ones(len(samples))
     if extra and extra_weight != 1.0:
         w[np.isin(samples.groups, [t.take_id for t in extra])] = float(extra_weight)
