@@ -58,7 +58,8 @@ def add_mocap_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentPar
     if not _has(parser, "--json"):
         g.add_argument("--json", type=Path, default=None, help="write the results as JSON")
     if not _has(parser, "--matcher"):
-        g.add_argument("--matcher", default=None, help="hat (default), dtw or frame")
+        g.add_argument("--matcher", default=None, help="hat, dtw, frame or learned (default: learned cross "
+                       "subject and train/test, hat same subject)")
     if not _has(parser, "--tempo-variants"):
         g.add_argument("--tempo-variants", type=float, nargs="*", default=None, metavar="RATE",
                        help=TEMPO_VARIANTS_HELP)
@@ -140,8 +141,10 @@ def run_mocap_evaluation(args: argparse.Namespace) -> int:
     if mocap is None and (train_dir is None or test_dir is None):
         print("evaluate: --train-mocap and --test-mocap go together", file=sys.stderr)
         return 2
-    matcher = getattr(args, "matcher", None) or "hat"
     protocol = "train-test" if mocap is None else (getattr(args, "protocol", None) or "same-subject")
+    from .learned.pipeline import default_matcher
+
+    matcher = getattr(args, "matcher", None) or default_matcher(protocol)
     try:
         rparams = replace(default_params(protocol), matcher="hat" if matcher == "learned" else matcher,
                           **recognizer_overrides(args))

@@ -40,8 +40,8 @@ from ..recognition import LabelledFeatures, RecognitionParams
 from .corpus import Corpus
 from .stage import Labeller, LearnedParams, build_labeller, learned_recognition_params, recognize
 
-__all__ = ["DEFAULT_LEARNED", "DEFAULT_VIRTUAL", "DEFAULT_ENROL_WEIGHT", "enrolment_takes", "learned_model",
-           "evaluate_learned", "evaluate_corpus_protocol"]
+__all__ = ["DEFAULT_LEARNED", "DEFAULT_VIRTUAL", "DEFAULT_ENROL_WEIGHT", "default_matcher", "enrolment_takes",
+           "learned_model", "evaluate_learned", "evaluate_corpus_protocol"]
 
 #: The learned stage's setting (chosen by leave-one-performer-out: docs/decisions.md).
 DEFAULT_LEARNED = LearnedParams("extra", "both")
@@ -49,6 +49,17 @@ DEFAULT_LEARNED = LearnedParams("extra", "both")
 DEFAULT_VIRTUAL = 8
 #: Weight of an enrolment take's windows against the database's.
 DEFAULT_ENROL_WEIGHT = 5.0
+
+
+def default_matcher(protocol: str) -> str:
+    """The label stage a real-mocap protocol uses when none is asked for.
+
+    ``"learned"`` where the database's performers are not the user
+    (``"cross-subject"``, ``"train-test"``): it beat the paper's matcher on
+    every held-out HDM05 actor (``figures/learned_lopo.csv``);
+    ``"hat"`` same subject, where it was not measured against it.
+    """
+    return "learned" if protocol in ("cross-subject", "train-test") else "hat"
 
 
 def _key(*parts) -> str:
