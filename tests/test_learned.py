@@ -303,3 +303,19 @@ def test_cli_evaluate_with_the_learned_stage_and_an_enrolment(tmp_path, capsys, 
     assert main(args[:-2] + ["--enrol", str(tmp_path / "missing.fsdb")]) == 2
     err = capsys.readouterr().err
     assert "missing.fsdb" in err and "Traceback" not in err
+
+
+def test_cli_matcher_hat_is_the_paper_recognizer_unchanged(tmp_path, capsys, small_files):
+    """``--matcher hat`` (and no --matcher) gives exactly the library's paper-matcher evaluation."""
+    import json
+
+    from footsee.cli import main
+    from footsee.pipeline import evaluate_sessions, model_from_database
+
+    db, session, db_path, s_path = small_files
+    want = json.loads(json.dumps(evaluate_sessions(model_from_database(db), [session]).to_dict()))
+    for extra in ([], ["--matcher", "hat"]):
+        out = tmp_path / "e.json"
+        assert main(["evaluate", "--db", str(db_path), "--sessions", str(s_path), "--json", str(out)] + extra) == 0
+        assert json.loads(out.read_text()) == want
+    capsys.readouterr()

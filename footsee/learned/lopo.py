@@ -146,7 +146,10 @@ def choose(train: Corpus, candidates: Candidates, rparams: RecognitionParams, no
         table[n] = {"rate": sum(e.n_correct for e in evs) / max(total, 1),
                     "false_alarms_per_100": 100.0 * sum(e.false_alarms for e in evs) / max(total, 1)}
     ok = [n for n in names if table[n]["false_alarms_per_100"] <= max_false_alarms]
-    best = max(ok, key=lambda n: table[n]["rate"]) if ok else min(names, key=lambda n: table[n]["false_alarms_per_100"])
+    if ok:
+        best = max(ok, key=lambda n: table[n]["rate"])
+    else:  # none within the bound: the fewest false alarms, then the best rate
+        best = min(names, key=lambda n: (table[n]["false_alarms_per_100"], -table[n]["rate"]))
     return best, table
 
 

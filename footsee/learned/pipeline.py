@@ -55,9 +55,11 @@ def default_matcher(protocol: str) -> str:
     """The label stage a real-mocap protocol uses when none is asked for.
 
     ``"learned"`` where the database's performers are not the user
-    (``"cross-subject"``, ``"train-test"``): it beat the paper's matcher on
-    every held-out HDM05 actor (``figures/learned_lopo.csv``);
-    ``"hat"`` same subject, where it was not measured against it.
+    (``"cross-subject"``, ``"train-test"``): under leave-one-performer-out
+    on the three HDM05 actors it beat the paper's matcher pooled and on the
+    worst held-out actor, though not on every one (``figures/learned_lopo.csv``,
+    ``docs/decisions.md``); ``"hat"`` same subject, where the two were not
+    compared.
     """
     return "learned" if protocol in ("cross-subject", "train-test") else "hat"
 
