@@ -9,7 +9,7 @@ database alone). Writes ``figures/learned_candidates.csv`` (protocol,
 classifier, summary, fit seconds summed over folds, one-window prediction
 ms, accuracy and footwork accuracy at each m).
 
-Run: ``python -m experiments.learned_candidates [--protocols hdm05-cross,default]``
+Run: ``python -m experiments.learned_candidates [--protocols hdm05-cross,default] [--held-out bk]``
 """
 
 from __future__ import annotations
@@ -35,6 +35,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--protocols", default="hdm05-cross,default")
     ap.add_argument("--compared", default=";".join(f"{c}/{s}" for c, s in COMPARED))
+    ap.add_argument("--held-out", default=None, help="HDM05: hold out this actor only (default each in turn)")
     args = ap.parse_args(argv)
     compared = [tuple(x.split("/")) for x in args.compared.split(";")]
     out = PROJECT_ROOT / "figures" / "learned_candidates.csv"
@@ -42,16 +43,21 @@ def main(argv=None) -> int:
     for protocol in args.protocols.split(","):
         if protocol == "hdm05-cross":
             c = hdm05_corpus().normalized(CROSS_NORMALIZATION)
-            folds = [_fold(p, c.without([p]), c.of([p])) for p in c.performer_names]
+            held = [args.held_out] if args.held_out else c.performer_names
+            folds = [_fold(p, c.without([p]), c.of([p])) for p in held]
         elif protocol == "default":
             d = default_corpora(8)
             norm = NormalizationParams()
             folds = [_fold("benchmark", d["database"].normalized(norm), d["benchmark"].normalized(norm))]
         else:
             raise SystemExit(f"unknown protocol {protocol}")
-        for r in candidate_table(folds, compared, progress=lambda s: print(protocol, s, flush=True)):
-            rows.append({"protocol": protocol, **r})
+        name = protocol if protocol != "hdm05-cross" or not args.held_out else f"{protocol} (held out {args.held_out})"
+
+        def on_row(r, name=name):
+            rows.append({"protocol": name, **r})
             pd.DataFrame(rows).to_csv(out, index=False, float_format="%.3f")
+
+        candidate_table(folds, compared, progress=lambda s: print(protocol, s, flush=True), on_row=on_row)
     print(pd.DataFrame(rows).to_string(index=False))
     print(f"wrote {out}")
     return 0

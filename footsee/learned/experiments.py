@@ -265,10 +265,10 @@ def _curve_row(protocol: str, name: str, k: int, evs) -> dict:
             "decision_after_start_s": float(np.mean(delay)) / 12.0 if delay else None}
 
 
-ENROL_WEIGHTS = (1.0, 5.0, 20.0)
+ENROL_WEIGHTS = (1.0, 5.0)
 
 
-def enrolment(corpora: dict[str, Corpus], weights: Sequence[float] = ENROL_WEIGHTS, n_inner: int = 2,
+def enrolment(corpora: dict[str, Corpus], weights: Sequence[float] = ENROL_WEIGHTS, n_inner: int = 1,
               learned: LearnedParams | None = None, progress: Callable | None = None) -> dict:
     """Enrolment on the default data: the weight chosen on virtual performers, then the benchmark with it.
 
@@ -309,13 +309,13 @@ def enrolment(corpora: dict[str, Corpus], weights: Sequence[float] = ENROL_WEIGH
 
 
 #: (classifier, summary) pairs the offline comparison measures.
-COMPARED = (("extra", "both"), ("extra", "stats"), ("extra", "frames"), ("forest", "both"), ("forest", "stats"),
-            ("hgb", "stats"), ("logistic", "stats"), ("ridge", "stats"), ("minirocket", "frames"))
+COMPARED = (("extra", "both"), ("forest", "both"), ("logistic", "stats"), ("ridge", "stats"), ("hgb", "stats"),
+            ("minirocket", "frames"), ("extra", "stats"), ("extra", "frames"), ("forest", "stats"))
 
 
 def candidate_table(folds: Sequence[tuple[str, Sequence, Sequence, object]], compared=COMPARED,
                     ms: Sequence[int] = (0, 6, 12), spec=None, tempo: Sequence[float] = (0.8, 1.25),
-                    progress: Callable | None = None) -> list[dict]:
+                    progress: Callable | None = None, on_row: Callable[[dict], None] | None = None) -> list[dict]:
     """Offline accuracy of each candidate on test actions at their onset, ``m`` frames of deferral later.
 
     ``folds``: ``(name, train takes, test takes, quiet model)``; the training
@@ -374,6 +374,8 @@ def candidate_table(folds: Sequence[tuple[str, Sequence, Sequence, object]], com
             row[f"m{m}"] = float(np.mean(hits[m]))
             row[f"m{m}_footwork"] = float(np.mean(fw[m])) if fw[m] else None
         rows.append(row)
+        if on_row:
+            on_row(row)
         if progress:
             progress(str(row))
     return rows
