@@ -47,8 +47,9 @@ __all__ = ["DEFAULT_LEARNED", "DEFAULT_VIRTUAL", "DEFAULT_ENROL_WEIGHT", "defaul
 DEFAULT_LEARNED = LearnedParams("extra", "both")
 #: Virtual performers added to the classifier's training set by default.
 DEFAULT_VIRTUAL = 8
-#: Weight of an enrolment take's windows against the database's.
-DEFAULT_ENROL_WEIGHT = 5.0
+#: Weight of an enrolment take's windows against the database's (chosen on a held-out virtual
+#: performer, docs/decisions.md).
+DEFAULT_ENROL_WEIGHT = 1.0
 
 
 def default_matcher(protocol: str) -> str:
