@@ -278,16 +278,22 @@ def test_enrolment_of_a_user_identical_to_the_database_performer_changes_nothing
     assert abs(len(before) - len(after)) <= 1
 
 
-def test_cli_evaluate_with_the_learned_stage_and_an_enrolment(tmp_path, capsys, monkeypatch):
-    import json
-
-    monkeypatch.setenv("FOOTSEE_DATA", str(tmp_path / "data"))  # the labeller cache
-
-    from footsee.cli import main
+@pytest.fixture(scope="module")
+def small_files(tmp_path_factory):
     from footsee.synth.sessions import small_example
 
     db, session = small_example(seed=1, n_session_actions=4)
-    db_path, s_path = db.save(tmp_path / "db.fsdb"), session.save(tmp_path / "s.fsdb")
+    d = tmp_path_factory.mktemp("small")
+    return db, session, db.save(d / "db.fsdb"), session.save(d / "s.fsdb")
+
+
+def test_cli_evaluate_with_the_learned_stage_and_an_enrolment(tmp_path, capsys, monkeypatch, small_files):
+    import json
+
+    monkeypatch.setenv("FOOTSEE_DATA", str(tmp_path / "data"))  # the labeller cache
+    from footsee.cli import main
+
+    _, _, db_path, s_path = small_files
     out = tmp_path / "e.json"
     args = ["evaluate", "--db", str(db_path), "--sessions", str(s_path), "--matcher", "learned", "--virtual", "0",
             "--json", str(out)]
