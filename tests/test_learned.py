@@ -53,7 +53,7 @@ def database(world):
 
 @pytest.fixture(scope="module")
 def model(database):
-    return build_model(database, RecognitionParams(tempo_variants=()))
+    return build_model(database, RecognitionParams().with_(tempo_variants=()))
 
 
 @pytest.fixture(scope="module")
@@ -132,7 +132,7 @@ def test_classifier_separates_classes_differing_only_in_timing(name):
         return synthetic_feature_stream(r, mu, sigma, pats, order, tid, amplitude=(0.8, 1.2), gap=(20, 30))
 
     train, test = [stream(1, "a"), stream(2, "b")], [stream(3, "c")]
-    model = build_model(train, RecognitionParams(tempo_variants=()))
+    model = build_model(train, RecognitionParams().with_(tempo_variants=()))
     spec = WindowSpec(6, 10, 12)
     clf = fit_classifier(training_samples(train, model.quiet, spec, (-1, 0, 1)), name, "both", seed=int(rng.integers(9)))
     ts = onset_samples(test, model.quiet, spec, 8)
@@ -251,7 +251,7 @@ def test_leave_one_performer_out_never_fits_on_the_held_out_performer(monkeypatc
     monkeypatch.setattr(lopo, "fit", spy)
     cands = {"few": LearnedParams("extra", "stats", n_trees=5, tempo_augment=()),
              "more": LearnedParams("extra", "stats", n_trees=10, tempo_augment=())}
-    rp = RecognitionParams(tempo_variants=())
+    rp = RecognitionParams().with_(tempo_variants=())
     folds = lopo.leave_one_performer_out(corpus, cands, rp, NormalizationParams(mode="none"))
     assert [f.held_out for f in folds] == ["a", "b", "c"]
     # per fold: 2 inner folds x 2 candidates, then the chosen one on both training performers

@@ -13,7 +13,9 @@ from footsee.labels import QUIET, Segment
 from footsee.matchers import DTWMatcher
 from footsee.recognition import (
     DECISION_KINDS,
+    LabelDecision,
     LabelledFeatures,
+    LabelStage,
     RecognitionParams,
     activity_score,
     activity_threshold,
@@ -128,8 +130,8 @@ def test_hat_weights_l6_k10():
 
 def test_chi2_threshold_default():
     assert activity_threshold(RecognitionParams(), 10) == pytest.approx(29.59, abs=0.005)
-    assert activity_threshold(RecognitionParams(activity_threshold=12.0), 10) == 12.0
-    assert activity_threshold(RecognitionParams(activity_quantile=0.99), 4) == pytest.approx(chi2.ppf(0.99, 4))
+    assert activity_threshold(RecognitionParams().with_(activity_threshold=12.0), 10) == 12.0
+    assert activity_threshold(RecognitionParams().with_(activity_quantile=0.99), 4) == pytest.approx(chi2.ppf(0.99, 4))
 
 
 def test_model_threshold_is_29_59(model):
@@ -154,7 +156,7 @@ def test_database_variance_and_quiet_model_by_hand():
     var = database_variance(db)
     np.testing.assert_allclose(var[[0, 2]], x[:, [0, 2]].var(axis=0))
     assert var[1] == 0.0  # constant dimension: ignored
-    q = quiet_model(db, var, RecognitionParams(quiet_variance_floor=1e-4))  # a floor that does not bind here
+    q = quiet_model(db, var, RecognitionParams().with_(quiet_variance_floor=1e-4))  # a floor that does not bind here
     rows = x[[0, 1, 2, 5]]
     np.testing.assert_allclose(q.mean, rows.mean(axis=0))
     np.testing.assert_allclose(q.variance[[0, 2]], rows[:, [0, 2]].var(axis=0))
@@ -176,10 +178,10 @@ def test_quiet_variance_floor():
     segs = (Segment(QUIET, 0, 20, 0, 4), Segment("step/left/forward", 20, 40, 4, 8))
     db = [LabelledFeatures("f", x, segs)]
     var = database_variance(db)
-    q = quiet_model(db, var, RecognitionParams(quiet_variance_floor=0.01))
+    q = quiet_model(db, var, RecognitionParams().with_(quiet_variance_floor=0.01))
     np.testing.assert_allclose(q.variance, 0.01 * var)  # quiet frames are exactly constant
     with pytest.raises(ValidationError):
-        quiet_model(db, var, RecognitionParams(quiet_variance_floor=0.0))
+        quiet_model(db, var, RecognitionParams().with_(quiet_variance_floor=0.0))
 
 
 def test_feature_window_repeats_edges():
@@ -213,7 +215,7 @@ def test_onset_frame_fallback():
     act = np.array([0.0, 1.0, 50.0, 2.0])
     assert onset_frame(act, 0, 4, 29.6) == 2
     assert onset_frame(act, 3, 4, 29.6) == 3  # nothing above: segment start
-    ts = onset_templates(_tiny_db(), quiet_model(_tiny_db()), RecognitionParams(activity_threshold=1e9))
+    ts = onset_templates(_tiny_db(), quiet_model(_tiny_db()), RecognitionParams().with_(activity_threshold=1e9))
     assert ts[0].onset == 3
 
 
@@ -255,20 +257,37 @@ def test_timewarp_rate_estimated(model, world, speed):
         assert abs(est - speed) <= 0.15 * speed, f"{seg.label}: rate {est} for speed {speed}"
 
 
+class _Favour:
+    """A fitted matcher stub: the real distances, with template ``favoured`` made the nearest."""
+
+    def __init__(self, inner, favoured):
+        self.inner, self.favoured = inner, favoured
+
+    def distances(self, window):
+        d = np.array(self.inner.distances(window), dtype=float)
+        d[self.favoured] = 0.0
+        return d
+
+
+def _onset_search_favouring(model, template):
+    """The model with its onset-search matchers (not the re-search's) stubbed to prefer ``template``."""
+    return dataclasses.replace(model, matcher=_Favour(model.matcher, template),
+                               offset_matchers=tuple(_Favour(m, template) for m in model.offset_matchers))
+
+
 def test_wrong_first_match_is_abandoned(model, world):
     rng = np.random.default_rng(5)
     lab = "kick/left/high"
     test = _compose(rng, world, [lab], "forced", gap=(8, 9))
     seg = _actions(test)[0]
     wrong = next(n for n, t in enumerate(model.templates) if t.label.split("/")[0] != "kick")
-    params = dataclasses.replace(model.params, force_first_template=wrong)
-    events = recognize(model, test.features, params)
+    events = recognize(_onset_search_favouring(model, wrong), test.features)
     first = _first_decision(events, seg)
     assert first.kind == "start" and first.label == model.templates[wrong].label
     switches = [e for e in events if e.kind == "switch"]
     assert switches and switches[0].label == lab
-    assert switches[0].frame - first.frame <= params.mismatch_frames + 2
-    # without the forced template the right one is found directly
+    assert switches[0].frame - first.frame <= model.params.mismatch_frames + 2
+    # with the model's own matchers the right one is found directly
     assert _first_decision(recognize(model, test.features), seg).label == lab
 
 
@@ -316,7 +335,7 @@ def test_quiet_template_rejects_small_disturbance(model, world):
 
 
 def test_dtw_matcher_instance_drives_recognizer(database, world):
-    m = build_model(database, RecognitionParams(matcher="dtw"), matcher=DTWMatcher(window=3))
+    m = build_model(database, RecognitionParams().with_(matcher="dtw"), matcher=DTWMatcher(window=3))
     rng = np.random.default_rng(8)
     test = _compose(rng, world, list(LABELS[:4]), "dtw")
     events = recognize(m, test.features)
@@ -351,7 +370,7 @@ def test_cop_prefilter_excludes_opposite_direction():
     plain = build_model(db)
     first = [e for e in recognize(plain, stream) if e.kind == "start"][0]
     assert first.label == "step/right/backward"
-    pre = build_model(db, RecognitionParams(cop_prefilter=True))
+    pre = build_model(db, RecognitionParams().with_(cop_prefilter=True))
     first = [e for e in recognize(pre, stream) if e.kind == "start"][0]
     assert first.label == "step/left/forward"
 
@@ -363,10 +382,10 @@ def test_params_and_inputs_validated(model, database):
     for bad in ({"look_back": -1}, {"activity_quantile": 1.0}, {"matcher": "nope"}, {"normalizer": "x"},
                 {"warp_min": 1.2}, {"mismatch_frames": 0}, {"cop_dims": (0, 0)}):
         with pytest.raises(ValidationError):
-            RecognitionParams(**bad)
+            RecognitionParams().with_(**bad)
     with pytest.raises(ValidationError, match="look_back"):
-        initial_state(model, RecognitionParams(look_back=4))
-    initial_state(model, RecognitionParams(mismatch_threshold=0.3))  # runtime settings may differ
+        initial_state(model, RecognitionParams().with_(look_back=4))
+    initial_state(model, RecognitionParams().with_(mismatch_threshold=0.3))  # runtime settings may differ
     state = initial_state(model)
     with pytest.raises(ValidationError, match="10"):
         step(state, np.zeros(9))
@@ -387,7 +406,7 @@ def test_params_and_inputs_validated(model, database):
 # onset alignment tolerance and deferred commitment (beyond the paper)
 # ---------------------------------------------------------------------------------------
 #: the paper's recognizer whatever the defaults: one onset window, immediate commitment
-PAPER = RecognitionParams(onset_shifts=(0, 0), commit_ratio=1.0, max_defer=0, tempo_variants=())
+PAPER = RecognitionParams.paper()
 
 
 def _paper_model(database):
@@ -402,7 +421,7 @@ def test_off_values_are_the_papers_onset_search(database, world):
     x = test.features
     events = recognize(model, x)
     # the "off" values of either knob alone give the same events
-    for p in (dataclasses.replace(PAPER, commit_ratio=1.5), dataclasses.replace(PAPER, max_defer=8)):
+    for p in (PAPER.with_(commit_ratio=1.5), PAPER.with_(max_defer=8)):
         assert not p.aligned_search
         assert recognize(build_model(database, p), x) == events
     onsets = [e for e in events if e.kind in ("start", "rejected")]
@@ -428,7 +447,7 @@ def test_aligned_search_without_shifts_agrees_with_the_onset_search(database, wo
     rng = np.random.default_rng(32)
     test = _compose(rng, world, [str(v) for v in rng.permutation(LABELS)], "agree")
     ref = recognize(model, test.features)
-    p = dataclasses.replace(PAPER, commit_ratio=1.0 + 1e-12, max_defer=1)
+    p = PAPER.with_(commit_ratio=1.0 + 1e-12, max_defer=1)
     assert p.aligned_search
     got = recognize(build_model(database, p), test.features)
     assert [(e.frame, e.kind, e.label, e.take_id, e.take_frame) for e in got] == \
@@ -457,7 +476,7 @@ def test_onset_shift_realigns_a_late_trigger(database):
     plain = first_start(PAPER)
     assert plain.frame == on + 2 and plain.label == tmpl.label
     assert plain.take_frame in [float(t.onset) for t in model.templates if t.take_id == plain.take_id]
-    shifted = first_start(dataclasses.replace(PAPER, onset_shifts=(-2, 4)))
+    shifted = first_start(PAPER.with_(onset_shifts=(-2, 4)))
     assert shifted.frame == on + 2
     assert (shifted.label, shifted.take_id, shifted.take_frame) == (tmpl.label, src.take_id, float(tmpl.onset + 2))
     # its distance is eq. 2 between the user's window and the database window at onset + 2
@@ -493,7 +512,7 @@ def ambiguous():
     return world, db, test
 
 
-DEFER = dataclasses.replace(PAPER, onset_shifts=(-2, 4), commit_ratio=1.5, max_defer=12)
+DEFER = PAPER.with_(onset_shifts=(-2, 4), commit_ratio=1.5, max_defer=12)
 
 
 def test_deferral_waits_until_the_footwork_tells(ambiguous):
@@ -587,19 +606,19 @@ def test_new_params_validated():
     for bad in ({"onset_shifts": (1, 4)}, {"onset_shifts": (-2, -1)}, {"onset_shifts": (0, 1, 2)},
                 {"onset_shifts": (0, 1.5)}, {"commit_ratio": 0.9}, {"max_defer": -1}, {"max_defer": 2.5}):
         with pytest.raises(ValidationError):
-            RecognitionParams(**bad)
+            RecognitionParams().with_(**bad)
     # deferral needs both knobs; either alone at its off value switches it off
-    assert not RecognitionParams(commit_ratio=1.5, max_defer=0).defers
-    assert not RecognitionParams(commit_ratio=1.0, max_defer=8).defers
-    assert RecognitionParams(commit_ratio=1.5, max_defer=8, onset_shifts=(0, 0)).aligned_search
-    assert RecognitionParams(onset_shifts=(-2, 4)).to_dict()["onset_shifts"] == [-2, 4]
+    assert not RecognitionParams().with_(commit_ratio=1.5, max_defer=0).defers
+    assert not RecognitionParams().with_(commit_ratio=1.0, max_defer=8).defers
+    assert RecognitionParams().with_(commit_ratio=1.5, max_defer=8, onset_shifts=(0, 0)).aligned_search
+    assert RecognitionParams().with_(onset_shifts=(-2, 4)).to_dict()["onset_shifts"] == [-2, 4]
 
 
 def test_aligned_search_does_not_depend_on_research_positions(ambiguous):
     """The aligned onset search uses every segment window whatever the re-search uses."""
     _, db, test = ambiguous
     a = recognize(build_model(db, DEFER), test.features)
-    b = recognize(build_model(db, dataclasses.replace(DEFER, research_positions="onset")), test.features)
+    b = recognize(build_model(db, DEFER.with_(research_positions="onset")), test.features)
 
     def until_research(ev):
         out = []
@@ -656,7 +675,7 @@ def test_label_neighbours_over_duplicated_templates_is_the_nearest_template(worl
     rng = np.random.default_rng(5)
     take = _compose(rng, world, [str(v) for v in LABELS], "user")
     ev1 = recognize(model2, take.features)
-    ev2 = recognize(model2, take.features, RecognitionParams(label_neighbours=2))
+    ev2 = recognize(model2, take.features, RecognitionParams().with_(label_neighbours=2))
     assert [(e.frame, e.kind, e.label, e.take_frame) for e in ev1] == [(e.frame, e.kind, e.label, e.take_frame)
                                                                       for e in ev2]
     assert sum(e.kind == "start" for e in ev1) >= len(LABELS) - 1
@@ -665,14 +684,14 @@ def test_label_neighbours_over_duplicated_templates_is_the_nearest_template(worl
 def test_label_neighbours_voting_recovers_the_actions(model, world):
     rng = np.random.default_rng(5)
     take = _compose(rng, world, [str(v) for v in LABELS], "user")
-    ev2 = recognize(model, take.features, RecognitionParams(label_neighbours=2))
+    ev2 = recognize(model, take.features, RecognitionParams().with_(label_neighbours=2))
     for seg in _actions(take):
         e = _first_decision(ev2, seg)
         assert e is not None and e.label == seg.label
     starts = [e for e in ev2 if e.kind == "start"]
     assert starts and all(e.runner_up != e.label for e in starts)
     with pytest.raises(ValidationError, match="label_neighbours"):
-        RecognitionParams(label_neighbours=0)
+        RecognitionParams().with_(label_neighbours=0)
 
 
 # ---------------------------------------------------------------------------------------
@@ -704,8 +723,8 @@ def test_tempo_variant_resamples_features_velocities_and_segments():
 
 
 def test_tempo_variants_add_templates_but_keep_the_metric_and_quiet_model(database):
-    m0 = build_model(database, RecognitionParams(tempo_variants=()))
-    m1 = build_model(database, RecognitionParams(tempo_variants=(0.8, 1.25)))
+    m0 = build_model(database, RecognitionParams().with_(tempo_variants=()))
+    m1 = build_model(database, RecognitionParams().with_(tempo_variants=(0.8, 1.25)))
     np.testing.assert_array_equal(m0.variance, m1.variance)
     np.testing.assert_array_equal(m0.quiet.mean, m1.quiet.mean)
     np.testing.assert_array_equal(m0.quiet.variance, m1.quiet.variance)
@@ -723,16 +742,16 @@ def test_tempo_variants_add_templates_but_keep_the_metric_and_quiet_model(databa
         assert m1.take_sources[t.take_index][0] == rec.take_index
     with pytest.raises(ValidationError, match="unique"):
         build_model([database[0], LabelledFeatures("db0@x0.8", database[1].features, database[1].segments)],
-                    RecognitionParams(tempo_variants=(0.8,)))
+                    RecognitionParams().with_(tempo_variants=(0.8,)))
     for bad in ((1.0,), (0.8, 0.8), (-1.2,)):
         with pytest.raises(ValidationError, match="tempo_variants"):
-            RecognitionParams(tempo_variants=bad)
+            RecognitionParams().with_(tempo_variants=bad)
     with pytest.raises(ValidationError, match="tempo_variants"):
-        initial_state(m1, RecognitionParams(tempo_variants=()))  # a template-defining setting
+        initial_state(m1, RecognitionParams().with_(tempo_variants=()))  # a template-defining setting
 
 
 def test_a_faster_user_is_matched_to_the_variant_and_told_in_the_recorded_clock(database):
-    m1 = build_model(database, RecognitionParams(tempo_variants=(0.8, 1.25)))
+    m1 = build_model(database, RecognitionParams().with_(tempo_variants=(0.8, 1.25)))
     user = tempo_variant(database[0], 1.25)  # the first database take performed 1.25x as fast
     events = recognize(m1, user.features)
     assert not [e for e in events if e.take_id is not None and "@" in e.take_id]
@@ -759,3 +778,129 @@ def test_a_faster_user_is_matched_to_the_variant_and_told_in_the_recorded_clock(
         seg = next(sg for sg in database[int(e.take_id[2:])].segments if sg.label == e.label)
         assert seg.pad_start - 1.25 <= e.take_frame <= seg.pad_end, e
         assert 0.8 * 1.25 * 0.5 <= e.warp_rate <= 1.25 * 2.0
+
+
+# ---------------------------------------------------------------------------------------
+# the paper's preset against an independent re-implementation of eqs. 1-2 (hand-built case)
+# ---------------------------------------------------------------------------------------
+_QUIET_CYCLE = ([0.0, 0.0], [0.1, -0.1], [-0.1, 0.1])
+_KICK = [[1.0, 0.0], [2.0, 0.0], [3.0, 0.0], [2.0, 0.0], [1.0, 0.0], [0.5, 0.0]]
+_STEP = [[0.0, 1.0], [0.0, 2.0], [0.0, 3.0], [0.0, 2.0], [0.0, 1.0], [0.0, 0.5]]
+
+
+def _quiet_frames(n):
+    return [list(_QUIET_CYCLE[i % 3]) for i in range(n)]
+
+
+def _hand_take():
+    parts = [(QUIET, _quiet_frames(21)), ("kick/left/high", _KICK), (QUIET, _quiet_frames(21)),
+             ("step/right/forward", _STEP), (QUIET, _quiet_frames(21))]
+    rows, segs, n = [], [], 0
+    for lab, fr in parts:
+        segs.append(Segment(lab, 5 * n, 5 * (n + len(fr)), n, n + len(fr)))
+        rows += fr
+        n += len(fr)
+    return LabelledFeatures("hand", np.array(rows), tuple(segs)), rows, segs
+
+
+def _d1(a, b, var):
+    """eq. 1, written out: sum over used dimensions of the squared difference over the variance."""
+    return sum((a[k] - b[k]) ** 2 / var[k] for k in range(len(a)) if var[k] > 0)
+
+
+def _moments(rows):
+    n = len(rows)
+    mean = [sum(r[k] for r in rows) / n for k in range(len(rows[0]))]
+    return mean, [sum((r[k] - mean[k]) ** 2 for r in rows) / n for k in range(len(rows[0]))]
+
+
+def test_paper_preset_matches_eqs_1_and_2_written_out():
+    take, rows, segs = _hand_take()
+    l, k = 1, 2
+    params = PAPER.with_(look_back=l, look_ahead=k)
+    model = build_model([take], params)
+    # eq. 1's covariance, quiet standing, the threshold (chi-square 0.999 of 2 dof), by hand
+    _, var = _moments(rows)
+    qrows = [r for s in segs if s.label == QUIET for r in rows[s.pad_start:s.pad_end]]
+    mu, qvar = _moments(qrows)
+    qvar = [max(q, 1e-4 * v) for q, v in zip(qvar, var)]
+    thr = chi2.ppf(0.999, 2)
+    assert model.threshold == pytest.approx(thr)
+    # the hat for l = 1, k = 2: 1 - |j| / 3 for j = -1..2, normalized: (2/3, 1, 2/3, 1/3) / (8/3)
+    w = [0.25, 0.375, 0.25, 0.125]
+    np.testing.assert_allclose(model.weights, w)
+
+    def window(x, i):
+        return [x[min(max(i + j, 0), len(x) - 1)] for j in range(-l, k + 1)]
+
+    def D(a, b):  # eq. 2
+        return sum(wj * _d1(p, q, var) for wj, p, q in zip(w, a, b))
+
+    onsets = {}
+    for s in segs:
+        if s.label != QUIET:
+            onsets[s.label] = next(i for i in range(s.pad_start, s.pad_end) if _d1(rows[i], mu, qvar) > thr)
+    templates = {lab: window(rows, on) for lab, on in onsets.items()}
+    templates[QUIET] = [mu] * (l + k + 1)
+    # the user: quiet, a one-frame disturbance, quiet, a step at 0.9 of the database's, quiet
+    user = _quiet_frames(15) + [[0.6, 0.6]] + _quiet_frames(15) + [[0.9 * v for v in r] for r in _STEP] \
+        + _quiet_frames(15)
+    active = [i for i, x in enumerate(user) if _d1(x, mu, qvar) > thr]
+    assert active[:2] == [15, 31]
+    events = [e for e in recognize(model, np.array(user)) if e.kind in ("start", "rejected")]
+    for e, i in zip(events[:2], active[:2]):
+        d = {lab: D(window(user, i), t) for lab, t in templates.items()}
+        best = min(d, key=d.get)
+        assert (e.frame, e.label, e.decided_at) == (i, best, i + k)
+        assert e.distance == pytest.approx(d[best], rel=1e-12)
+        assert e.runner_up_distance == pytest.approx(min(v for lab, v in d.items() if lab != best), rel=1e-12)
+    assert [e.kind for e in events[:2]] == ["rejected", "start"]
+    assert events[1].label == "step/right/forward" and events[1].take_frame == onsets["step/right/forward"]
+
+
+# ---------------------------------------------------------------------------------------
+# the label-stage interface
+# ---------------------------------------------------------------------------------------
+class _Always(LabelStage):
+    """A stub stage: always the same label, with a given confidence; keeps the queries it saw."""
+
+    def __init__(self, label, confidence=float("inf")):
+        self.label, self.confidence, self.queries = label, confidence, []
+
+    def choose(self, query):
+        self.queries.append(query)
+        return LabelDecision(label=self.label, confidence=self.confidence, score=1.0)
+
+
+def test_a_label_stage_chooses_and_the_nearest_template_of_its_label_plays(database, world):
+    rng = np.random.default_rng(5)
+    test = _compose(rng, world, ["kick/left/high"], "stage", gap=(12, 13))
+    lab = "punch/right/high"
+    model = dataclasses.replace(build_model(database, PAPER), label_stage=_Always(lab))
+    first = next(e for e in recognize(model, test.features) if e.kind == "start")
+    assert first.label == lab and first.distance == 1.0
+    q = model.label_stage.queries[0]
+    # the template played: the nearest of the chosen label by the query's distances
+    n = min((n for n, t in enumerate(model.templates) if t.label == lab), key=lambda n: q.distances[n])
+    assert (first.take_id, first.take_frame) == (model.templates[n].take_id, float(model.templates[n].onset))
+    assert q.distances.shape == (len(model.templates) + 1,) and q.window.shape == (L_BACK + K_AHEAD + 1, 10)
+    # quiet from the stage rejects
+    quiet = dataclasses.replace(model, label_stage=_Always(QUIET))
+    kinds = {e.kind for e in recognize(quiet, test.features)}
+    assert "rejected" in kinds and "start" not in kinds
+
+
+def test_a_label_stage_sees_the_window_grown_since_the_trigger(database, world):
+    rng = np.random.default_rng(6)
+    test = _compose(rng, world, ["step/left/backward"], "grow", gap=(20, 21))
+    params = RecognitionParams()  # deferral up to 12 frames
+    stage = _Always("step/left/backward", confidence=1.0)  # never clear: waits the whole deferral
+    model = dataclasses.replace(build_model(database, params), label_stage=stage)
+    start = next(e for e in recognize(model, test.features) if e.kind == "start")
+    qs = stage.queries
+    assert [q.frame - q.trigger for q in qs[:params.max_defer + 1]] == list(range(params.max_defer + 1))
+    assert start.frame == qs[0].trigger + params.max_defer
+    for q in qs[:params.max_defer + 1]:
+        n = q.frame - q.trigger + L_BACK + K_AHEAD + 1
+        np.testing.assert_array_equal(q.growing, test.features[q.trigger - L_BACK:q.frame + K_AHEAD + 1])
+        assert q.growing.shape == (n, 10)

@@ -238,14 +238,14 @@ def latency_curve(protocols: Sequence[str], ks: Sequence[int] = LOOK_AHEADS, lea
     for k in ks:
         if "hdm05-cross" in protocols:
             corpus = hdm05_corpus()
-            rp = replace(default_params("cross-subject"), look_ahead=int(k))
+            rp = default_params("cross-subject").with_(look_ahead=int(k))
             for name, setting in (("hat", None), ("learned", fit_lp)):
                 evs = [run(fit(corpus.without([p]), rp, setting, CROSS_NORMALIZATION), corpus.of([p]), lp
                            if setting else None) for p in corpus.performer_names]
                 emit(_curve_row("hdm05-cross", name, k, evs))
         if "default" in protocols:
             c = default_corpora(n_virtual)
-            rp = replace(RecognitionParams(), look_ahead=int(k))
+            rp = RecognitionParams().with_(look_ahead=int(k))
             norm = NormalizationParams()
             for name, setting in (("hat", None), ("learned", fit_lp)):
                 f = fit(c["database"], rp, setting, norm, extra=c["virtual"] if setting else None)

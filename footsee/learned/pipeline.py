@@ -96,7 +96,7 @@ def learned_model(db: Database, rparams: RecognitionParams | None = None, learne
                   enrol_weight: float = DEFAULT_ENROL_WEIGHT, cache: bool = True,
                   workers: int = 1) -> tuple[FootSeeModel, Labeller]:
     """The database's recognition model and a labeller trained on it, virtual performers and the enrolment."""
-    rp = replace(rparams or RecognitionParams(), matcher="hat")
+    rp = (rparams or RecognitionParams()).with_(matcher="hat")
     model = model_from_database(db, rp)
     enrolled = enrolment_takes(model, enrol) if enrol else []
     path = None

@@ -34,6 +34,7 @@ from typing import Sequence
 import numpy as np
 
 from .. import recognition as rec
+from ..recognition import monitor as _monitor, stream as _stream
 from ..errors import ValidationError
 from ..labels import QUIET
 from ..recognition import Event, LabelledFeatures, RecognitionModel, RecognitionParams
@@ -98,7 +99,7 @@ class LearnedParams:
 def learned_recognition_params(rparams: RecognitionParams, params: LearnedParams) -> RecognitionParams:
     """The recognizer's settings under the learned stage: ``defer_until_confident`` turns its margin rule off."""
     if params.defer_until_confident and rparams.max_defer > 0:
-        return replace(rparams, commit_ratio=float("inf"))
+        return rparams.with_(commit_ratio=float("inf"))
     return rparams
 
 
@@ -233,7 +234,7 @@ def _nearest_of(state: LearnedState, i: int, label: str) -> tuple[int, int, floa
     if rows is None or rows.size == 0:
         return None
     m = state.labeller.model
-    win, _ = rec._user_window(state.inner, i)
+    win, _ = state.inner.window(i)
     d = m.position_matcher.distances(win)[rows]
     best = int(rows[int(np.argmin(d))])
     tmpl = int(np.searchsorted(m.template_spans[:, 0], best, side="right") - 1)
@@ -245,7 +246,7 @@ def _commit(state: LearnedState, i: int, trigger: int, label: str, prob: float, 
             original: Event | None) -> tuple[LearnedState, Event]:
     """Play the nearest action of ``label`` from frame ``i``, or reject when ``label`` is quiet standing."""
     inner, p = state.inner, state.inner.params
-    s_i = float(inner.act[rec._buffer_slice(inner, i, i)][0])
+    s_i = float(inner.activity_at(i))
     near = None if label == QUIET else _nearest_of(state, i, label)
     if near is None:
         inner = replace(inner, play=None, pending=None, cooldown=p.refractory_frames)
@@ -254,11 +255,11 @@ def _commit(state: LearnedState, i: int, trigger: int, label: str, prob: float, 
     tmpl, pos, dist = near
     if original is not None and original.label == label:  # agreement: the recognizer's decision as it is
         return state, original
-    play = rec._new_playback(inner.model, tmpl, pos, trigger)
+    play = _monitor.new_playback(inner.model, tmpl, pos, trigger)
     inner = replace(inner, play=play, pending=None)
-    ev = rec._start_event(inner, i, "start", play, dist, s_i, (second[0], 1.0 - second[1]))
+    ev = _monitor.start_event(inner, i, "start", play, dist, s_i, (second[0], 1.0 - second[1]))
     if inner.params.tempo_variants:
-        ev = rec._in_source_clock(inner.model, ev)
+        ev = _stream._in_source_clock(inner.model, ev)
     return replace(state, inner=inner), ev
 
 
