@@ -250,7 +250,9 @@ def _commit(state: LearnedState, i: int, trigger: int, label: str, prob: float, 
     near = None if label == QUIET else _nearest_of(state, i, label)
     if near is None:
         inner = replace(inner, play=None, pending=None, cooldown=p.refractory_frames)
-        ev = Event(i, "rejected", QUIET, None, None, 1.0, 1.0 - prob, 0.0, s_i, inner.n - 1, second[0], 1.0 - second[1])
+        ev = Event(frame=i, kind="rejected", label=QUIET, take_id=None, take_frame=None, warp_rate=1.0,
+                   distance=1.0 - prob, normalized=0.0, activity=s_i, decided_at=inner.n - 1, runner_up=second[0],
+                   runner_up_distance=1.0 - second[1])
         return replace(state, inner=inner), ev
     tmpl, pos, dist = near
     if original is not None and original.label == label:  # agreement: the recognizer's decision as it is
