@@ -45,9 +45,11 @@ def add_mocap_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentPar
     g.add_argument("--test-mocap", type=Path, default=None, help="folder of test takes (the sessions)")
     g.add_argument("--labels", type=Path, default=None,
                    help="label rules JSON (default: the package's footsee/resources/mocap_labels.json)")
-    g.add_argument("--transform", choices=("none", "quiet", "none+coplog", "quiet+coplog"), default=None,
+    g.add_argument("--transform", choices=tuple(k + s for k in ("none", "quiet")
+                                                for s in ("", "+coplog", "+size", "+size+coplog")), default=None,
                    help="feature transform before recognition: none (the paper's) or quiet "
-                        "(per-user quiet-stance normalization), +coplog: compressed COP velocity; default none "
+                        "(per-user quiet-stance normalization), +size: by the body size read off the pad, "
+                        "+coplog: compressed COP velocity; default none "
                         "same subject, quiet cross subject and train/test (footsee.protocols.default_transform)")
     g.add_argument("--label-neighbours", type=int, default=None,
                    help="score each label by the mean of its N nearest templates (default: 1 same subject, "

@@ -230,3 +230,42 @@ def test_plantar_box_keeps_the_footprints_within_the_real_feet_spread():
     wide = np.array([np.where(b, [p.high for p in C.PARAMETERS], [p.low for p in C.PARAMETERS])
                      for b in itertools.product([False, True], repeat=len(lo))])
     assert np.abs((C.forward_model().statistics(wide) - stats.values) / stats.sigma).max() > 2.0
+
+
+def test_the_sampled_mass_reaches_the_pad(mini):
+    """The pad's standing load (read back by footsee.body_size) is the virtual performer's sampled mass."""
+    from footsee.body_size import estimate_body_size
+    from footsee.pipeline import take_features
+
+    masses = []
+    for k in (3, 4):
+        p = _with(sample_performer(k, seed=8), mirrored=0)
+        take = resimulate(mini, p).takes[0]
+        assert estimate_body_size(take_features(take)).mass == pytest.approx(p.subject.mass, rel=0.03)
+        masses.append(p.subject.mass)
+    assert abs(masses[0] - masses[1]) > 5.0  # two different bodies, told apart
+
+
+@pytest.mark.shared
+def test_a_real_hdm05_take_is_re_simulated_with_its_label_and_mirror(hdm05_dir):
+    from footsee.io.loader import find_takes
+    from footsee.synth.mocap_labels import load_label_rules
+    from footsee.synth.real_sessions import load_real_takes, real_session
+
+    refs = [r for r in find_takes(hdm05_dir) if "kickLFront" in r.name][:1]
+    if not refs:
+        pytest.skip("the shared HDM05 folder has no kickLFront take")
+    real = [t for t in load_real_takes(None, load_label_rules(), mirror=False, refs=refs)][0]
+    session = real_session(real)
+    src = session.takes[0]
+    assert take_kind(src) == "real"
+    p = sample_performer(0, seed=9)
+    for mirrored, label in ((0, "kick/left/high"), (1, "kick/right/high")):
+        q = _with(p, mirrored=mirrored, tempo=1.25, stature_scale=0.9)
+        v = resimulate(session, q).takes[0]
+        assert [s.label for s in v.actions] == [label]
+        assert v.get("label") == label and v.get("resimulation") == "real"
+        assert body_height(v.motion.skeleton) == pytest.approx(0.9 * body_height(src.motion.skeleton), rel=1e-9)
+        assert abs(v.motion.n_frames - 1.25 * src.motion.n_frames) <= RATIO + 1
+        assert covering_segments(v.segments, v.motion.n_frames)
+        assert v.pressure.frames.max() > 0
