@@ -269,3 +269,24 @@ def test_a_real_hdm05_take_is_re_simulated_with_its_label_and_mirror(hdm05_dir):
         assert abs(v.motion.n_frames - 1.25 * src.motion.n_frames) <= RATIO + 1
         assert covering_segments(v.segments, v.motion.n_frames)
         assert v.pressure.frames.max() > 0
+
+
+def test_a_block_of_performers_is_a_latin_hypercube():
+    """Within a block of 8, every parameter's 8 values fall one in each eighth of its distribution."""
+    ps = sample_performers(16, seed=21)
+    for block in (ps[:8], ps[8:]):
+        for r in PERFORMER_RANGES:
+            v = np.array([p.value(r.name) for p in block])
+            if r.probability is not None:
+                assert v.sum() == pytest.approx(r.probability * 8, abs=1), r.name
+                continue
+            holes = excluded_intervals(r, [TEST_SUBJECT])
+            grid = np.linspace(r.low, r.high, 20001)
+            allowed = np.ones_like(grid, dtype=bool)
+            for a, b in holes:
+                allowed &= ~((grid > a) & (grid < b))
+            cdf = np.cumsum(allowed) / allowed.sum()
+            strata = np.minimum((np.interp(v, grid, cdf) * 8).astype(int), 7)
+            if r.name == "stance_width":  # may be redrawn where the feet would overlap
+                continue
+            assert sorted(strata) == list(range(8)), (r.name, strata)

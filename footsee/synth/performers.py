@@ -43,6 +43,13 @@ reflected first. The dominant side (a category) and the pad parameters (the
 recording set-up, the same for every performer of the default data) are not
 excluded.
 
+**Stratified.** Performers are drawn in blocks of :data:`BLOCK` (8) as a
+Latin hypercube: within a block, each parameter's range (holes removed) is
+cut into 8 equal strata and every performer takes another one, so even a
+few performers span every range (independent draws leave gaps: of 8 tempos
+drawn independently, 7 fell below 1.06 for seed 0). A yes/no parameter
+follows its probability within a block (4 of 8 mirrored).
+
 Everything is reproducible from the seed: performer ``k`` of
 ``sample_performers(n, seed)`` does not depend on ``n``.
 """
@@ -67,6 +74,7 @@ __all__ = [
     "FOOT_LENGTH_FRACTION",
     "FOOT_WIDTH_FRACTION",
     "DEFAULT_EXCLUSION",
+    "BLOCK",
     "VirtualPerformer",
     "parameter_table",
     "performer_values",
@@ -83,6 +91,8 @@ FOOT_LENGTH_FRACTION = 0.152
 FOOT_WIDTH_FRACTION = 0.055
 #: Half-width of the hole cut around an excluded performer's value, as a fraction of the range.
 DEFAULT_EXCLUSION = 0.10
+#: Performers per Latin-hypercube block (module docstring).
+BLOCK = 8
 
 _DEG = math.pi / 180.0
 
@@ -202,7 +212,9 @@ PERFORMER_RANGES: tuple[ParameterRange, ...] = (
        "pad", "all", False),
     _r("noise_mult_sd", 0.01, 0.05, "-", "frame-to-frame multiplicative noise (simulator default 0.03)",
        "pad", "all", False),
-    _r("noise_add_kpa", 0.1, 0.6, "kPa", "additive noise, well below the 2 kPa threshold (default 0.3)",
+    _r("noise_add_kpa", 0.1, 0.3, "kPa",
+       "additive noise; up to the simulator's default 0.3 kPa, which leaves an unloaded sensel at 0 in all but "
+       "~4 of 10,000 readings at the paper pad's 1 kPa threshold (at 0.6 kPa ~5 % of the empty pad lights up)",
        "pad", "all", False),
 )
 
@@ -334,8 +346,8 @@ def in_neighbourhood(performer: VirtualPerformer, subject: Subject, exclusion: f
     return hits
 
 
-def _uniform_outside(rng: np.random.Generator, r: ParameterRange, holes: list[tuple[float, float]]) -> float:
-    """Uniform on ``[low, high]`` minus the (open) holes."""
+def _uniform_outside(u: float, r: ParameterRange, holes: list[tuple[float, float]]) -> float:
+    """The quantile ``u`` in [0, 1) of the uniform distribution on ``[low, high]`` minus the (open) holes."""
     pieces, lo = [], r.low
     for a, b in holes:
         if a > lo:
@@ -347,7 +359,7 @@ def _uniform_outside(rng: np.random.Generator, r: ParameterRange, holes: list[tu
     if not pieces:
         raise ValidationError(f"sample_performers: the exclusions leave nothing of {r.name}'s range")
     lengths = np.array([b - a for a, b in pieces])
-    u = float(rng.uniform(0.0, lengths.sum()))
+    u = float(u) * float(lengths.sum())
     for (a, b), n in zip(pieces, lengths):
         if u <= n:
             return a + u
@@ -355,10 +367,19 @@ def _uniform_outside(rng: np.random.Generator, r: ParameterRange, holes: list[tu
     return pieces[-1][1]
 
 
-def _draw(rng: np.random.Generator, r: ParameterRange, excluded, exclusion) -> float:
+def _draw(u: float, r: ParameterRange, excluded, exclusion) -> float:
+    """The value at quantile ``u`` of a parameter's distribution (holes removed; yes/no: ``u < p``)."""
     if r.probability is not None:
-        return 1.0 if rng.uniform() < r.probability else 0.0
-    return _uniform_outside(rng, r, excluded_intervals(r, excluded, exclusion))
+        return 1.0 if u < r.probability else 0.0
+    return _uniform_outside(u, r, excluded_intervals(r, excluded, exclusion))
+
+
+def _block_quantiles(seed: int, block: int, position: int, n_params: int) -> np.ndarray:
+    """Latin-hypercube quantiles of one performer: parameter ``j`` in stratum ``perm_j[position]`` of :data:`BLOCK`."""
+    rng = np.random.default_rng([int(seed) & 0xFFFFFFFF, int(block), 0xB10C])
+    perms = np.stack([rng.permutation(BLOCK) for _ in range(n_params)])
+    jitter = rng.uniform(size=(n_params, BLOCK))
+    return (perms[:, position] + jitter[:, position]) / BLOCK
 
 
 def _pad_params(values: dict, mass: float, base: PadModelParams | None) -> PadModelParams:
@@ -398,16 +419,17 @@ def sample_performer(index: int, seed: int = 0, ranges: Sequence[ParameterRange]
     if not (0.0 <= exclusion < 0.5):
         raise ValidationError(f"sample_performers: exclusion must be in [0, 0.5), got {exclusion!r}")
     rng = np.random.default_rng([int(seed) & 0xFFFFFFFF, int(index), 0x5EED])
+    u = _block_quantiles(seed, int(index) // BLOCK, int(index) % BLOCK, len(ranges))
     values: dict[str, float] = {}
     by = {r.name: r for r in ranges}
-    for r in ranges:
-        values[r.name] = _draw(rng, r, exclude, exclusion)
+    for r, q in zip(ranges, u):
+        values[r.name] = _draw(q, r, exclude, exclusion)
     height = REFERENCE_HEIGHT * values["stature_scale"]
     foot_w = FOOT_WIDTH_FRACTION * height * values["foot_width_ratio"]
     for _ in range(1000):  # the feet must not overlap: stance width >= foot width + 3 cm
         if values["stance_width"] >= foot_w + 0.03:
             break
-        values["stance_width"] = _draw(rng, by["stance_width"], exclude, exclusion)
+        values["stance_width"] = _draw(rng.uniform(), by["stance_width"], exclude, exclusion)
     else:  # pragma: no cover - the range's low end leaves room for the widest foot
         raise ValidationError("sample_performers: no stance width clears the sampled foot width")
     mirrored = bool(values["mirrored"])
