@@ -34,6 +34,7 @@ from dataclasses import replace
 from typing import Sequence
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from ..database import Database, Take
 from ..errors import ValidationError
@@ -124,8 +125,6 @@ def scale_feet(motion: Motion, length_ratio: float = 1.0, width_ratio: float = 1
         raise ValidationError(f"scale_feet: ratios {length_ratio!r}, {width_ratio!r} outside (0.5, 2)")
     pos, rw = motion[0].fk()
     wq = rw.as_quat()[0]
-    from scipy.spatial.transform import Rotation
-
     sites = list(sk.sites)
     site_w = motion[0].site_positions()[0]
     L = sk.foot.length
@@ -133,7 +132,8 @@ def scale_feet(motion: Motion, length_ratio: float = 1.0, width_ratio: float = 1
         ih, ib, it = (sk.site_index(f"{n}_{s}") for n in ("heel", "ball", "toetip"))
         heel, ball, tip = site_w[ih], site_w[ib], site_w[it]
         fwd = _horizontal_unit(tip - heel)
-        back = float(np.dot(ball - heel, fwd))  # heel -> ball along the sole
+        if float(np.dot(ball - heel, fwd)) <= 0:
+            raise ValidationError("scale_feet: the ball is not in front of the heel at frame 0")
         front = float(np.dot(tip - ball, fwd))  # ball -> toe tip
         ja, jt = sites[ih].joint, sites[it].joint
         # heel share: heel -> ankle part of heel -> ball; the ankle-ball stretch is rigid
@@ -147,8 +147,6 @@ def scale_feet(motion: Motion, length_ratio: float = 1.0, width_ratio: float = 1
         new_tip = np.asarray(sites[it].offset) + d_tip * rt.inv().apply(fwd)
         sites[ih] = Site(sites[ih].name, ja, tuple(float(v) for v in new_heel))
         sites[it] = Site(sites[it].name, jt, tuple(float(v) for v in new_tip))
-        if back <= 0:
-            raise ValidationError("scale_feet: the ball is not in front of the heel at frame 0")
     foot = FootGeometry(L * length_ratio, sk.foot.width * width_ratio, sk.foot.ankle_height)
     new = Skeleton(sk.names, sk.parents, sk.offsets, tuple(sites), sk.roles, foot, sk.name)
     return motion.with_(skeleton=new)
