@@ -56,11 +56,12 @@ test-fast: setup
 figures: setup
 	$(PY) -m experiments.make_figures
 
-# tables that need the shared real data: pad validation, HDM05 protocols, recognition ceilings
+# tables that need the shared real data: pad validation, HDM05 protocols, recognition ceilings, body size
 figures-real: setup
 	$(PY) -m experiments.validate_pad
 	$(PY) -m experiments.real_mocap --workers 2
 	$(PY) -m experiments.recognition_ceiling --workers 2
+	$(PY) -m experiments.body_size --workers 2
 
 bench: setup
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b; done

@@ -28,6 +28,8 @@ name                     writes
                          choice at a time, rate and false alarms on the paper's protocol and the
                          default benchmark (:mod:`experiments.recognition_ablation`; skipped with
                          ``--quick``)
+``performers``           ``virtual_performers.csv``: the default benchmark with 0, 8 and 16 virtual
+                         performers (:mod:`experiments.virtual_performers`; skipped with ``--quick``)
 =======================  =====================================================================
 
 ``--quick`` runs the recognition figures on the small example instead of the
@@ -55,7 +57,7 @@ from experiments.fig_common import (describe, figures_dir, recognition_data, sav
                                     save_table)
 
 __all__ = ["STEPS", "make_fig3", "make_fig4", "make_recognition", "make_pad", "make_avatar", "make_explorer",
-           "make_ablation", "main"]
+           "make_ablation", "make_performers", "main"]
 
 
 def make_fig3(out: Path) -> list[Path]:
@@ -205,6 +207,17 @@ def make_ablation(out: Path, quick: bool = False) -> list[Path]:
     return [save_table(df, out / "recognition_ablation.csv")]
 
 
+def make_performers(out: Path, quick: bool) -> list[Path]:
+    """The virtual performers' table on the default data (their builds are cached under data/augmented)."""
+    if quick:
+        print("  performers: needs the default data; skipped with --quick")
+        return []
+    from experiments.virtual_performers import main as performers
+
+    performers(["--n", "0,8,16", "--out", str(out)])
+    return [out / "virtual_performers.csv"]
+
+
 #: name -> function(out folder, quick) -> written paths
 STEPS: dict[str, Callable[[Path, bool], list[Path]]] = {
     "fig3": lambda out, quick: make_fig3(out),
@@ -214,6 +227,7 @@ STEPS: dict[str, Callable[[Path, bool], list[Path]]] = {
     "avatar": lambda out, quick: make_avatar(out),
     "explorer": lambda out, quick: make_explorer(out),
     "ablation": make_ablation,
+    "performers": make_performers,
 }
 
 
