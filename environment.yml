@@ -18,6 +18,7 @@ dependencies:
   - tqdm>=4.66
   - imageio>=2.31
   - imageio-ffmpeg>=0.4.9
+  - pillow>=10
   - pytest>=8
   - pytest-xdist>=3.5
   - hypothesis>=6.100
@@ -27,5 +28,7 @@ dependencies:
       - pybvh>=0.9
       - dtaidistance>=2.3
       - nbmake>=1.5
+      - voila>=0.5
+      - playwright>=1.40
       - jiku-data>=0.1.16
       - -e .
