@@ -19,7 +19,8 @@ from footsee.recognition import RecognitionParams
 if str(PROJECT_ROOT) not in sys.path:
     sys.path.insert(0, str(PROJECT_ROOT))
 
-from experiments import fig_recognition, make_figures, recognition_ablation as A  # noqa: E402
+from experiments import make_figures, recognition_ablation as A  # noqa: E402
+from footsee.reporting import recognition as fig_recognition  # noqa: E402
 
 FIGURES = PROJECT_ROOT / "figures"
 
