@@ -11,6 +11,7 @@ sessions (:func:`corpus_from_sessions`), and cached on disk as one ``.npz``
 
 from __future__ import annotations
 
+import hashlib
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,7 +24,7 @@ from ..labels import Segment, register_class
 from ..normalization import NormalizationParams, normalize
 from ..recognition import LabelledFeatures
 
-__all__ = ["Corpus", "corpus_from_sessions", "default_corpus", "save_corpus", "load_corpus", "cached_corpus",
+__all__ = ["Corpus", "corpus_from_sessions", "default_corpus", "save_corpus", "load_corpus", "cached_corpus", "source_key",
            "mocap_corpus"]
 
 
@@ -146,11 +147,26 @@ def load_corpus(path: str | Path) -> Corpus:
                   tuple((k, v) for k, v in header["kinds"]))
 
 
+def source_key() -> str:
+    """A digest of what a cached corpus depends on beyond its takes' sources.
+
+    The default data's builder version, the pad, the pad simulator's and the
+    features' parameters: a change to any of them gives the cache another
+    name, so a corpus built from older data is never read back.
+    """
+    from ..features import FeatureParams
+    from ..synth.pad_model import PAPER_PAD, PadModelParams
+    from ..synth.sessions import BUILDER_VERSION
+
+    doc = repr((BUILDER_VERSION, PAPER_PAD, PadModelParams(), FeatureParams()))
+    return hashlib.sha256(doc.encode()).hexdigest()[:12]
+
+
 def cached_corpus(name: str, build, rebuild: bool = False) -> Corpus:
-    """The corpus cached as ``data/cache/<name>.npz``, built by ``build()`` when missing (or ``rebuild``)."""
+    """The corpus cached as ``data/cache/<name>-<source_key()>.npz``, built by ``build()`` when missing (or ``rebuild``)."""
     from ..paths import data_dir
 
-    path = data_dir() / "cache" / f"{name}.npz"
+    path = data_dir() / "cache" / f"{name}-{source_key()}.npz"
     if path.is_file() and not rebuild:
         return load_corpus(path)
     corpus = build()
