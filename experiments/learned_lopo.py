@@ -13,7 +13,7 @@ leave-one-performer-out over the training performers only):
   (another performer, never seen in the choice) and on the paper's protocol
   (the database performer's own sessions).
 
-Writes ``figures/learned_lopo.csv`` (one row per protocol, held-out
+Writes (the rows of protocols not run this time kept) ``figures/learned_lopo.csv`` (one row per protocol, held-out
 performer and setting: rate, n, footwork, false alarms, the chosen setting)
 and ``figures/learned_lopo.json`` (the inner tables too).
 
@@ -33,6 +33,19 @@ from footsee.learned.experiments import CANDIDATES, run_protocols
 from footsee.paths import PROJECT_ROOT
 
 
+def _keep_others(out, protocols, df: pd.DataFrame, doc: dict):
+    """The rows and entries of the protocols not re-measured this run, kept from the files already there."""
+    csv, js = out / "learned_lopo.csv", out / "learned_lopo.json"
+    if csv.is_file():
+        old = pd.read_csv(csv)
+        old = old[~old["protocol"].astype(str).map(lambda v: any(v.startswith(p) for p in protocols))]
+        df = pd.concat([old, df], ignore_index=True)
+    if js.is_file():
+        doc = {**{k: v for k, v in json.loads(js.read_text()).items()
+                  if not any(str(k).startswith(p) for p in protocols)}, **doc}
+    return df, doc
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--protocols", default="hdm05-cross,hdm05-same,default")
@@ -43,11 +56,11 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     rows, doc = run_protocols(args.protocols.split(","), args.candidates.split(","), n_virtual=args.virtual,
                               progress=lambda s: print(s, flush=True))
-    df = pd.DataFrame(rows)
     from pathlib import Path
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    df, doc = _keep_others(out, args.protocols.split(","), pd.DataFrame(rows), doc)
     df.to_csv(out / "learned_lopo.csv", index=False, float_format="%.3f")
     (out / "learned_lopo.json").write_text(json.dumps(doc, indent=1, default=str))
     with pd.option_context("display.width", 200, "display.max_columns", 20):

@@ -325,3 +325,25 @@ def test_cli_matcher_hat_is_the_paper_recognizer_unchanged(tmp_path, capsys, sma
         assert main(["evaluate", "--db", str(db_path), "--sessions", str(s_path), "--json", str(out)] + extra) == 0
         assert json.loads(out.read_text()) == want
     capsys.readouterr()
+
+
+@pytest.mark.parametrize("extra, says", [
+    (["--matcher", "hat", "--enrol", "{s}"], "belong to --matcher learned"),
+    (["--matcher", "frame", "--virtual", "2"], "belong to --matcher learned"),
+    (["--matcher", "learned", "--virtual", "65"], "--virtual"),
+    (["--matcher", "learned", "--virtual", "nan"], "--virtual"),
+    (["--matcher", "nearest"], "--matcher"),
+    (["--matcher", "learned", "--enrol", "{json}"], "is also"),
+])
+def test_cli_learned_options_refused_in_one_line(tmp_path, capsys, small_files, extra, says):
+    """The learned stage's options: out of range, with another matcher or overwriting an enrolment: one line, exit 2."""
+    from footsee.cli import main
+
+    _, _, db_path, s_path = small_files
+    out = tmp_path / "e.json"
+    out.write_bytes(s_path.read_bytes())
+    extra = [a.format(s=s_path, json=out) for a in extra]
+    code = main(["evaluate", "--db", str(db_path), "--sessions", str(s_path), "--json", str(out)] + extra)
+    err = capsys.readouterr().err
+    assert code == 2 and says in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1 and err.startswith("footsee evaluate: ")
