@@ -2,7 +2,8 @@
 
 Writes ``figures/learned_latency.csv`` (protocol, matcher, k, the output
 latency (k + 2) / 12 s, rate, n, footwork, false alarms, the mean time of the
-first decision after the labelled start) row by row as they are measured, and
+first decision after the labelled start) row by row as they are measured (rows of
+the protocols and k not run this time are kept), and
 ``figures/learned_latency.png`` (rate against latency, one line per
 protocol and matcher). :func:`footsee.learned.experiments.latency_curve`.
 
@@ -42,6 +43,16 @@ def plot(df: pd.DataFrame, path: Path) -> None:
     plt.close(fig)
 
 
+def _kept_rows(csv: Path, protocols, ks) -> list[dict]:
+    """The rows already in ``csv`` that this run does not re-measure (another protocol or another k)."""
+    if not csv.is_file():
+        return []
+    old = pd.read_csv(csv)
+    redo = old["protocol"].astype(str).map(lambda v: any(v.startswith(p) for p in protocols)) \
+        & old["look_ahead"].isin(ks)
+    return old[~redo].to_dict("records")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--protocols", default="default,hdm05-cross")
@@ -51,14 +62,15 @@ def main(argv=None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     csv = out / "learned_latency.csv"
-    rows = []
+    protocols, ks = args.protocols.split(","), [int(k) for k in args.ks.split(",")]
+    rows = _kept_rows(csv, protocols, ks)
 
     def on_row(r):
         rows.append(r)
         pd.DataFrame(rows).to_csv(csv, index=False, float_format="%.3f")
         print(r, flush=True)
 
-    latency_curve(args.protocols.split(","), [int(k) for k in args.ks.split(",")], on_row=on_row)
+    latency_curve(protocols, ks, on_row=on_row)
     df = pd.DataFrame(rows)
     plot(df, out / "learned_latency.png")
     print(f"wrote {csv} and {out / 'learned_latency.png'}")
