@@ -4,8 +4,10 @@ Builds the default database's recognition model and a labeller (the default
 setting, ``--virtual`` virtual performers; the first run builds them, later
 runs find them cached), then feeds one default-benchmark session frame by
 frame through the paper's recognizer and through the learned stage and prints
-the per-frame cost (median, p99, max) of each, and the learned stage's extra
-cost on the frames where it classifies a window. Timings on a shared machine
+the per-frame cost (median, p99, max) of each, the cost of one committed
+window's decision (a classification and the search for the nearest window of
+its label), and the learned stage's extra cost on the frames where it
+classifies a window. Timings on a shared machine
 are noisy: compare the ratio of the two, taken in the same run.
 
 Run: python benchmarks/bench_learned.py [--virtual 8] [--session 1]
@@ -35,6 +37,24 @@ def _per_frame(step, state, X):
     return out * 1e3
 
 
+def _per_window(lab, model, X, n: int = 300):
+    """The cost of one decision: classify a padded growing window and search the segment windows of its label."""
+    spec, rows = lab.spec, next(iter(lab.rows_of.values()))
+    rng = np.random.default_rng(0)
+    out = np.empty(n)
+    for j in range(n):
+        m = int(rng.integers(0, spec.max_defer + 1))
+        a = int(rng.integers(0, len(X) - spec.max_length))
+        w = np.concatenate([X[a:a + spec.length(m)], np.repeat(X[a + spec.length(m) - 1][None],
+                                                               spec.max_length - spec.length(m), axis=0)])
+        win = X[a:a + spec.look_back + spec.look_ahead + 1]
+        t = time.perf_counter()
+        lab.proba(w, m)
+        model.recognition.position_matcher.distances(win)[rows].argmin()
+        out[j] = time.perf_counter() - t
+    return out * 1e3
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--virtual", type=int, default=8)
@@ -55,6 +75,9 @@ def main(argv=None) -> None:
     for name, v in (("paper's recognizer", hat), ("learned stage", learned)):
         print(f"{name:20s} per pad frame: median {np.median(v):.3f} ms, p99 {np.percentile(v, 99):.3f} ms, "
               f"max {v.max():.3f} ms ({len(v)} frames)")
+    per_window = _per_window(lab, model, X)
+    print(f"per committed window (one classification + the nearest window of its label): median "
+          f"{np.median(per_window):.3f} ms, p99 {np.percentile(per_window, 99):.3f} ms ({len(per_window)} windows)")
     extra = learned - hat
     print(f"learned / paper median ratio {np.median(learned) / np.median(hat):.2f}, p99 ratio "
           f"{np.percentile(learned, 99) / np.percentile(hat, 99):.2f}; frames where the stage costs > 0.1 ms more: "

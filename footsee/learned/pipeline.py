@@ -49,7 +49,7 @@ DEFAULT_LEARNED = LearnedParams("extra", "both")
 DEFAULT_VIRTUAL = 8
 #: Weight of an enrolment take's windows against the database's (chosen on a held-out virtual
 #: performer, docs/decisions.md).
-DEFAULT_ENROL_WEIGHT = 1.0
+DEFAULT_ENROL_WEIGHT = 5.0
 
 
 def default_matcher(protocol: str) -> str:
