@@ -32,4 +32,5 @@ dependencies:
       - voila>=0.5
       - playwright>=1.40
       - jiku-data>=0.1.16
+      - aeon>=1.0  # the experiments extra (the MiniRocket candidate of the learned label stage)
       - -e .

@@ -109,7 +109,7 @@ class _MiniRocket:
         try:
             from aeon.transformations.collection.convolution_based import MiniRocket
         except ImportError as exc:  # pragma: no cover - depends on the installation
-            raise ImportError("the minirocket candidate needs aeon: pip install 'footsee[timeseries]'") from exc
+            raise ImportError("the minirocket candidate needs aeon: pip install 'footsee[experiments]'") from exc
         from sklearn.linear_model import LogisticRegression
         from sklearn.pipeline import make_pipeline
         from sklearn.preprocessing import StandardScaler

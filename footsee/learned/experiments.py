@@ -348,7 +348,7 @@ def candidate_table(folds: Sequence[tuple[str, Sequence, Sequence, object]], com
             t0 = time.perf_counter()
             try:
                 clf = fit_classifier(tr, clf_name, summary)
-            except ImportError as exc:  # minirocket needs aeon (the timeseries extra)
+            except ImportError as exc:  # minirocket needs aeon (the experiments extra)
                 if progress:
                     progress(f"{clf_name}: skipped ({exc})")
                 break
