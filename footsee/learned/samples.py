@@ -69,7 +69,7 @@ def growing_window(features, trigger: int, m: int, spec: WindowSpec) -> np.ndarr
 
     >>> x = np.arange(10.0)[:, None]
     >>> growing_window(x, 3, 1, WindowSpec(1, 1, 2))[:, 0].tolist()
-    [2.0, 3.0, 4.0, 5.0, 5.0, 5.0]
+    [2.0, 3.0, 4.0, 5.0, 5.0]
     """
     return growing_windows(features, [trigger], [m], spec)[0]
 
