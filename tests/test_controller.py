@@ -113,15 +113,15 @@ def base_run(db, model, take):
 def _stream(db, model, frames, params=None):
     """Feed frames one by one on a simulated clock; returns (run, [(arrival, clock, frames)])."""
     state = C.initial_state(db, model, params)
-    log, out = [], []
+    log, outs = [], []
     for n, fr in enumerate(frames):
         state, emitted = C.step(state, fr)
-        log.append((n, (n + 1) / SPEC.rate, emitted))  # pad frame n is available when it ends
-        out.extend(emitted)
+        log.append((n, (n + 1) / SPEC.rate, list(emitted)))  # pad frame n is available when it ends
+        outs.append(emitted)
     state, emitted = C.finish(state)
-    log.append(("finish", None, emitted))
-    out.extend(emitted)
-    return C.run_from_state(state, out), log
+    log.append(("finish", None, list(emitted)))
+    outs.append(emitted)
+    return C.run_from_state(state, outs), log
 
 
 def _sample(motion: Motion, u: float) -> np.ndarray:
@@ -220,8 +220,12 @@ def test_never_stops_emitting_and_logs_gaps(db, take, rparams):
         assert f.quats.shape == (21, 4) and np.all(np.isfinite(f.quats)) and np.all(np.isfinite(f.root))
         assert np.allclose(np.linalg.norm(f.quats, axis=1), 1.0)
     assert [(g.pad_frame, g.reason) for g in run.gaps] == sorted(bad.items())
-    assert run.gaps[0].substitute == "quiet-mean"      # nothing good to repeat yet
-    assert all(g.substitute == "last-good" for g in run.gaps[2:])
+    assert run.gaps[0].substitute == run.gaps[1].substitute == "quiet-mean"      # nothing good to repeat yet
+    # a run of faults repeats the last good frame for fault_hold frames, then gives the quiet mean
+    hold = C.ControllerParams().fault_hold
+    for g in run.gaps[2:]:
+        run_pos = sum(1 for k in range(g.pad_frame - 1, -1, -1) if k in bad and all(j in bad for j in range(k, g.pad_frame)))
+        assert g.substitute == ("last-vector" if run_pos < hold else "quiet-mean"), g
     # the output keeps moving through the silent stretch (playback or idle sway goes on)
     q = np.stack([f.quats for f in run.frames if 70 <= f.pad_frame < 95])
     assert np.max(np.abs(np.diff(q, axis=0))) > 0
@@ -280,7 +284,9 @@ def test_step_is_pure(db, model, take):
     for a, b in zip(out1, out1b):
         np.testing.assert_array_equal(a.quats, b.quats)
     with pytest.raises(ValueError):
-        s1.play.last_q[0, 0] = 2.0  # state arrays are read-only
+        s1.avatar.pose.last_q[0, 0] = 2.0  # state arrays are read-only
+    with pytest.raises(ValueError):
+        out1.frames.quats[0, 0, 0] = 2.0   # and so are the frames handed out
 
 
 # ---------------------------------------------------------------------------------------

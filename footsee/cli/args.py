@@ -46,6 +46,8 @@ LIMITS: dict[str, tuple[float, float, str]] = {
     "seed": (0, 2**32 - 1, ""),
     "workers": (1, 64, "processes"),
     "virtual": (0, 64, "virtual performers"),
+    "minutes": (0, 600, "minutes"),
+    "seconds": (1, 3600, "s"),
 }
 
 

@@ -1,4 +1,10 @@
-"""The online loop: pad frames in at 12 Hz, avatar motion frames out at 60 Hz, fixed latency (§5, §6).
+"""Frozen copy of the online controller as it stood before its split into ``footsee.controller/``.
+
+Kept only as the reference the new controller is tested against (same frames to allclose 1e-9,
+identical decisions, gaps, transitions and step fixes on sensor-fault-free input). Not part of the
+library; do not change its behaviour. Original module docstring follows.
+
+The online loop: pad frames in at 12 Hz, avatar motion frames out at 60 Hz, fixed latency (§5, §6).
 
 Scope: thread one session's state through the pure stages -- features
 (:mod:`footsee.features`), recognition (:mod:`footsee.recognition`) and
@@ -7,7 +13,7 @@ recognizer decision into avatar motion: a transition into the matched database
 motion, a timewarp, continued playback, or quiet standing when nothing
 happens.
 
-Timing (DESIGN.md, §5): pad frame ``i`` covers ``[i/12, (i+1)/12)`` s and is
+Timing (§5): pad frame ``i`` covers ``[i/12, (i+1)/12)`` s and is
 available when it ends. The recognizer decides about frame ``i`` when frame
 ``i + k`` arrives (``k`` look-ahead frames); the controller then computes the
 five 60 Hz frames ``5i .. 5i+4`` that show the user's motion during pad frame
@@ -77,22 +83,22 @@ from typing import Sequence
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from . import features as _features
-from . import normalization as _normalization
-from . import quat as _quat
-from . import recognition as _recognition
-from .database import Database, Take
-from .editing.blend import ease_function
-from .editing.contact import detect_contacts
-from .editing.ik import correct_step
-from .editing.timewarp import path_at
-from .errors import ValidationError
-from .features import FeatureParams, FeatureSet, FrameFeatures
-from .labels import QUIET, parse_class
-from .motion import Motion
-from .normalization import NormalizationParams
-from .pressure import PadSpec, PressureSequence
-from .recognition import Event, LabelledFeatures, RecognitionModel, RecognitionParams
+from footsee import features as _features
+from footsee import normalization as _normalization
+from footsee import quat as _quat
+from footsee import recognition as _recognition
+from footsee.database import Database, Take
+from footsee.editing.blend import ease_function
+from footsee.editing.contact import detect_contacts
+from footsee.editing.ik import correct_step
+from footsee.editing.timewarp import path_at
+from footsee.errors import ValidationError
+from footsee.features import FeatureParams, FeatureSet, FrameFeatures
+from footsee.labels import QUIET, parse_class
+from footsee.motion import Motion
+from footsee.normalization import NormalizationParams
+from footsee.pressure import PadSpec, PressureSequence
+from footsee.recognition import Event, LabelledFeatures, RecognitionModel, RecognitionParams
 
 __all__ = [
     "AssociationRule",
