@@ -14,7 +14,7 @@ dependencies:
   - ipython>=8
   - pyvista>=0.43
   - emcee>=3.1
-  - scikit-learn>=1.4  # the experiments extra (classifier ceilings)
+  - scikit-learn>=1.4  # the learned label stage (footsee.learned)
   - scikit-image>=0.22  # the test and experiments extras (reference Hu moments)
   - tqdm>=4.66
   - imageio>=2.31  # the test extra (reads the written MP4 back)
@@ -34,4 +34,5 @@ dependencies:
       - voila>=0.5
       - playwright>=1.40
       - jiku-data>=0.1.16
+      - aeon>=1.0  # the experiments extra (the MiniRocket candidate of the learned label stage)
       - -e .

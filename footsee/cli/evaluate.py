@@ -13,6 +13,7 @@ import json
 from pathlib import Path
 
 from .args import float_in, int_in
+from .evaluate_mocap import MATCHERS
 
 NAME = "evaluate"
 HELP = "recognition rate of sessions against a database (§7)"
@@ -21,11 +22,13 @@ Recognize every take of the test sessions with a model built from the database a
 the recognition rate as the paper does (motion type, side and extent must all match).
 
   footsee evaluate --db DB.fsdb --sessions S1.fsdb [S2.fsdb ...] [--json OUT]
+  footsee evaluate --db DB.fsdb --sessions S1.fsdb --matcher learned [--enrol E.fsdb] [--virtual N]
   footsee evaluate --mocap DIR --protocol same-subject [--labels RULES] [--json OUT]
   footsee evaluate --train-mocap DIR --test-mocap DIR [--json OUT]
 
 Numeric options are checked: look-back and look-ahead 0..60 pad frames, threshold
-1e-06..1e+06, label neighbours 1..100, tempo variants 0.25..4."""
+1e-06..1e+06, label neighbours 1..100, tempo variants 0.25..4, virtual performers 0..64.
+--enrol and --virtual belong to the learned label stage (--matcher learned, implied by them)."""
 
 TEMPO_VARIANTS_HELP = ("database takes also as performed RATE times as fast (default 0.8 1.25; the option "
                        "alone: the recorded takes only, as the paper)")
@@ -38,7 +41,9 @@ def add_recognizer_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--threshold", type=float_in("threshold"), default=None,
                         help="activity threshold (default: the chi-square 0.999 quantile, one degree of freedom "
                              "per feature: 36.12 for the 14 default features)")
-    parser.add_argument("--matcher", default=None, help="hat (default), dtw or frame")
+    parser.add_argument("--matcher", choices=MATCHERS, default=None,
+                        help="the label stage: hat, dtw, frame or learned (default: hat on --db/--sessions and "
+                             "same subject, learned cross subject and train/test)")
     parser.add_argument("--tempo-variants", type=float_in("tempo_variants"), nargs="*", default=None,
                         metavar="RATE", help=TEMPO_VARIANTS_HELP)
 
@@ -50,6 +55,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sessions", type=Path, nargs="+", help="session files (.fsdb)")
     parser.add_argument("--json", type=Path, help="write the results as JSON (the folder must exist)")
     add_recognizer_arguments(parser)
+    parser.add_argument("--enrol", type=Path, nargs="+", default=None, metavar="FILE",
+                        help="labelled enrolment take(s) of the user (.fsdb): the learned label stage adapts to them")
+    parser.add_argument("--virtual", type=int_in("virtual"), default=None, metavar="N",
+                        help="virtual performers in the learned stage's training set, 0..64 (default 8)")
     add_mocap_arguments(parser)
 
 
@@ -90,26 +99,48 @@ def load_input_database(path: Path, role: str):
         raise named_input_error(role, exc) from None
 
 
+def _learned_requested(args: argparse.Namespace) -> bool:
+    """Whether the learned label stage is asked for (``--matcher learned``, or ``--enrol`` / ``--virtual``)."""
+    from .args import UsageError
+
+    wants = bool(args.enrol) or args.virtual is not None
+    if wants and args.matcher not in (None, "learned"):
+        raise UsageError(f"--enrol and --virtual belong to --matcher learned, not --matcher {args.matcher}")
+    return wants or args.matcher == "learned"
+
+
 def run(args: argparse.Namespace) -> int:
     from .args import UsageError, distinct_paths, output_file
     from .evaluate_mocap import recognizer_overrides, run_mocap_evaluation, wants_mocap
 
+    learned = _learned_requested(args)
     if wants_mocap(args):
+        if args.enrol or args.virtual is not None:
+            raise UsageError("--enrol and --virtual go with --db/--sessions, not with real mocap")
         return run_mocap_evaluation(args)
     if not args.db or not args.sessions:
         raise UsageError("give --db DB --sessions S1 [S2 ...], or --mocap DIR --protocol same-subject, "
                          "or --train-mocap DIR --test-mocap DIR")
     if args.json is not None:
         output_file(args.json, "--json")
-        distinct_paths({"--json": args.json}, {"--db": args.db, **{f"session {s}": s for s in args.sessions}})
+        distinct_paths({"--json": args.json}, {"--db": args.db, **{f"session {s}": s for s in args.sessions},
+                                                   **{f"enrolment {e}": e for e in args.enrol or ()}})
     from ..pipeline import evaluate_sessions, model_from_database
     from ..recognition import RecognitionParams
 
     rp = RecognitionParams().with_(**recognizer_overrides(args))
     db = load_input_database(args.db, "database")
     sessions = [load_input_database(s, "session") for s in args.sessions]
-    model = model_from_database(db, rp, matcher=args.matcher)
-    ev = evaluate_sessions(model, sessions)
+    if learned:  # the learned label stage (footsee.learned)
+        from ..learned.pipeline import DEFAULT_VIRTUAL, evaluate_learned, learned_model
+
+        enrol = [load_input_database(f, "enrolment") for f in args.enrol or ()]
+        virtual = DEFAULT_VIRTUAL if args.virtual is None else args.virtual
+        model, labeller = learned_model(db, rp, n_virtual=virtual, enrol=enrol, workers=2)
+        ev = evaluate_learned(model, labeller, sessions)
+    else:
+        model = model_from_database(db, rp, matcher=args.matcher)
+        ev = evaluate_sessions(model, sessions)
     print_evaluation(ev)
     if args.json is not None:
         write_json(args.json, ev.to_dict())

@@ -22,6 +22,8 @@ from pathlib import Path
 
 from .args import int_in
 
+MATCHERS = ("hat", "dtw", "frame", "learned")
+
 __all__ = ["add_mocap_arguments", "run_mocap_evaluation", "wants_mocap", "recognizer_overrides"]
 
 
@@ -44,9 +46,11 @@ def add_mocap_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentPar
     g.add_argument("--test-mocap", type=Path, default=None, help="folder of test takes (the sessions)")
     g.add_argument("--labels", type=Path, default=None,
                    help="label rules JSON (default: the package's footsee/resources/mocap_labels.json)")
-    g.add_argument("--transform", choices=("none", "quiet", "none+coplog", "quiet+coplog"), default=None,
+    g.add_argument("--transform", choices=tuple(k + s for k in ("none", "quiet")
+                                                for s in ("", "+coplog", "+size", "+size+coplog")), default=None,
                    help="feature transform before recognition: none (the paper's) or quiet "
-                        "(per-user quiet-stance normalization), +coplog: compressed COP velocity; default none "
+                        "(per-user quiet-stance normalization), +size: by the body size read off the pad, "
+                        "+coplog: compressed COP velocity; default none "
                         "same subject, quiet cross subject and train/test (footsee.protocols.default_transform)")
     g.add_argument("--label-neighbours", type=int_in("label_neighbours"), default=None,
                    help="score each label by the mean of its N nearest templates, 1..100 (default: 1 same "
@@ -58,7 +62,9 @@ def add_mocap_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentPar
     if not _has(parser, "--json"):
         g.add_argument("--json", type=Path, default=None, help="write the results as JSON")
     if not _has(parser, "--matcher"):
-        g.add_argument("--matcher", default=None, help="hat (default), dtw or frame")
+        g.add_argument("--matcher", choices=MATCHERS, default=None,
+                       help="hat, dtw, frame or learned (default: learned cross subject and train/test, "
+                            "hat same subject)")
     if not _has(parser, "--tempo-variants"):
         g.add_argument("--tempo-variants", type=float_in("tempo_variants"), nargs="*", default=None,
                        metavar="RATE", help=TEMPO_VARIANTS_HELP)
@@ -112,6 +118,35 @@ def _check_inputs(args: argparse.Namespace):
     return mocap, train_dir, test_dir
 
 
+def _learned_protocol(protocol, sessions, test, transform, rparams):
+    """A real-mocap protocol with the learned label stage (:func:`footsee.learned.pipeline.evaluate_corpus_protocol`)."""
+    from ..learned.corpus import corpus_from_sessions
+    from ..learned.pipeline import evaluate_corpus_protocol
+    from ..protocols import FeatureTransform, ProtocolResult, default_transform
+    from .args import UsageError
+
+    tr = FeatureTransform.parse(transform or default_transform(protocol))
+    if tr.cop != "raw" or tr.size:
+        raise UsageError(f"--matcher learned takes the transforms none and quiet, not {tr.name}")
+    t0 = time.perf_counter()
+    corpus = corpus_from_sessions(sessions)
+    ev = evaluate_corpus_protocol(protocol, corpus, rparams, tr.normalization(),
+                                  test=None if test is None else corpus_from_sessions(test))
+    performers = tuple(sorted(set(corpus.performers) | (set() if test is None else {s.performer for s in test})))
+    return ProtocolResult(protocol, "learned", tr, ev, time.perf_counter() - t0, 0, performers)
+
+
+def _run(protocol, train, test, matcher, transform, rparams):
+    """One protocol run: ``test`` None runs ``protocol`` on ``train``, else train/test."""
+    from ..protocols import run_protocol, train_test
+
+    if matcher == "learned":
+        return _learned_protocol(protocol, train, test, transform, rparams)
+    if test is None:
+        return run_protocol(protocol, train, matcher, transform, rparams)
+    return train_test(train, test, matcher, transform, rparams)
+
+
 def run_mocap_evaluation(args: argparse.Namespace) -> int:
     """Run the evaluation the arguments ask for; returns 0, raises :class:`~footsee.cli.args.UsageError`.
 
@@ -121,16 +156,18 @@ def run_mocap_evaluation(args: argparse.Namespace) -> int:
     ``threshold``, ``label_neighbours``, ``tempo_variants`` (as ``footsee
     evaluate`` defines them).
     """
-    from ..protocols import default_params, prepare, run_protocol, train_test
+    from ..learned.pipeline import default_matcher
+    from ..protocols import default_params, prepare
     from ..synth.mocap_labels import load_label_rules
     from ..synth.real_sessions import load_real_takes
     from .args import UsageError
     from .evaluate import write_json
 
     mocap, train_dir, test_dir = _check_inputs(args)
-    matcher = getattr(args, "matcher", None) or "hat"
     protocol = "train-test" if mocap is None else (getattr(args, "protocol", None) or "same-subject")
-    rparams = default_params(protocol).with_(matcher=matcher, **recognizer_overrides(args))
+    matcher = getattr(args, "matcher", None) or default_matcher(protocol)
+    rparams = default_params(protocol).with_(matcher="hat" if matcher == "learned" else matcher,
+                                             **recognizer_overrides(args))
     rules = load_label_rules(getattr(args, "labels", None))
     mirror = not getattr(args, "no_mirror", False)
     seed = int(getattr(args, "seed", 0) or 0)
@@ -141,14 +178,14 @@ def run_mocap_evaluation(args: argparse.Namespace) -> int:
         takes = load_real_takes(mocap, rules, mirror=mirror)
         if not takes:
             raise UsageError(f"no labelled takes below {mocap}")
-        result = run_protocol(protocol, prepare(takes, seed=seed, workers=workers), matcher, transform, rparams)
+        result = _run(protocol, prepare(takes, seed=seed, workers=workers), None, matcher, transform, rparams)
     else:
         train = load_real_takes(train_dir, rules, mirror=mirror)
         test = load_real_takes(test_dir, rules, mirror=mirror)
         if not train or not test:
             raise UsageError(f"no labelled takes below {train_dir if not train else test_dir}")
-        result = train_test(prepare(train, seed=seed, workers=workers),
-                            prepare(test, seed=seed, workers=workers), matcher, transform, rparams)
+        result = _run(protocol, prepare(train, seed=seed, workers=workers),
+                      prepare(test, seed=seed, workers=workers), matcher, transform, rparams)
     _print(result)
     out = result.to_dict()
     out["params"]["total_seconds"] = round(time.perf_counter() - t0, 3)
