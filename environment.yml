@@ -18,6 +18,8 @@ dependencies:
   - tqdm>=4.66
   - imageio>=2.31
   - imageio-ffmpeg>=0.4.9
+  - pyserial>=3.5
+  - pyzmq>=25  # the experiments extra (benchmarks/bench_transport.py)
   - pytest>=8
   - pytest-xdist>=3.5
   - hypothesis>=6.100

@@ -21,7 +21,7 @@ import sys
 __all__ = ["COMMANDS", "build_parser", "main"]
 
 #: The commands, in the order ``footsee --help`` lists them (module names in this package).
-COMMANDS = ("data", "build_db", "evaluate", "recognize", "demo")
+COMMANDS = ("data", "build_db", "evaluate", "recognize", "serve_pad", "live", "demo")
 
 _DESCRIPTION = ("FootSee workbench: a foot-pressure pad drives a full-body avatar "
                 "(Yin and Pai, SCA 2003), re-implemented for research.")

@@ -45,6 +45,10 @@ LIMITS: dict[str, tuple[float, float, str]] = {
     "tempo_variants": (0.25, 4.0, "(rate, 1 = as recorded)"),
     "seed": (0, 2**32 - 1, ""),
     "workers": (1, 64, "processes"),
+    "port": (0, 65535, ""),
+    "speed": (1e-3, 1e3, "(x real time)"),
+    "duration": (1e-3, 1e7, "s"),
+    "wait": (0.0, 1e7, "s"),
 }
 
 

@@ -1,7 +1,8 @@
 """BVH (Biovision Hierarchy) motion files: read and write.
 
 Modules: :mod:`.take` (the result type, constants), :mod:`.hierarchy` and
-:mod:`.frames` (the two sections' parsers), :mod:`.reader`, :mod:`.writer`.
+:mod:`.frames` (the two sections' parsers), :mod:`.reader`, :mod:`.writer`,
+:mod:`.stream` (a file written as it goes).
 
 The one place where BVH meets the project's data types. Everything is converted
 at this boundary: lengths by ``scale`` (default 0.01, the centimetres of the
@@ -61,6 +62,7 @@ here are therefore our own (and pybvh is not a dependency); they handle mixed
 
 from .reader import parse_bvh, read_bvh, read_bvh_take
 from .take import BANDAI_ROLES, DEFAULT_SCALE, ROTATION_ORDERS, BvhTake
+from .stream import BvhStreamWriter
 from .writer import format_bvh, write_bvh
 
 __all__ = [
@@ -70,6 +72,7 @@ __all__ = [
     "parse_bvh",
     "format_bvh",
     "write_bvh",
+    "BvhStreamWriter",
     "ROTATION_ORDERS",
     "DEFAULT_SCALE",
     "BANDAI_ROLES",
