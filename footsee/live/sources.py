@@ -97,12 +97,13 @@ class ReplaySource(PadSource):
 
     ``faults``: a :class:`~footsee.live.inject.FaultSpec` (or its text)
     applied as the pad server applies it (``garbage`` records cannot be made
-    in-process: they are logged and skipped). ``clock``: the monotonic clock
-    (injectable for tests).
+    in-process: they are logged and skipped). ``clock`` and ``sleep``: the
+    monotonic clock and a ``sleep(seconds)`` to wait with (default: an
+    interruptible wait that :meth:`close` ends); tests pass a made-up pair.
     """
 
     def __init__(self, recording: PressureSequence, speed: float = 1.0, faults=None, name: str = "replay",
-                 clock=time.monotonic) -> None:
+                 clock=time.monotonic, sleep=None) -> None:
         super().__init__()
         if not isinstance(recording, PressureSequence):
             raise ValidationError(f"ReplaySource: expected a PressureSequence, got {type(recording).__name__}")
@@ -114,6 +115,7 @@ class ReplaySource(PadSource):
         self.name = name
         self.faults = FaultSpec.parse(faults) if isinstance(faults, str) else faults
         self.clock = clock
+        self.sleep = sleep
         self.start: float | None = None
 
     def __iter__(self):
@@ -123,8 +125,11 @@ class ReplaySource(PadSource):
         self.start = self.clock()
         for s in plan:
             wait = self.start + s.at - self.clock()
-            if wait > 0 and self._closed.wait(wait):
-                return
+            if wait > 0:
+                if self.sleep is not None:
+                    self.sleep(wait)
+                elif self._closed.wait(wait):
+                    return
             if self.closed:
                 return
             if s.kind == "garbage":

@@ -262,7 +262,7 @@ def _finite(values, what: str, bound: float) -> str | None:
     bad = ~np.isfinite(a) | (np.abs(np.nan_to_num(a)) > bound)
     if bad.any():
         i = int(np.flatnonzero(bad.ravel())[0])
-        return f"{what} value {a.ravel()[i]!r} at index {i} is not a finite number within +-{bound:g}"
+        return f"{what} value {float(a.ravel()[i])!r} at index {i} is not a finite number within +-{bound:g}"
     return None
 
 
