@@ -298,6 +298,7 @@ def run_live(db, model, source, *, params: C.ControllerParams | None = None,
     summary = stats.summary(wall, cpu, timing.k, timing.pad_rate, source.speed,
                             {s.name: s.stats() for s in started}, src)
     summary["ended"] = ended
+    summary["t_start"] = t_wall  # the clock's reading at the start (the misses' times are from it)
     summary["clock_jumps"] = drv.state.jumps
     return LiveResult(summary, ended, tuple(drv.decisions), tuple(drv.gaps), drv.state)
 

@@ -58,7 +58,7 @@ class LiveStats:
         self.gaps = Counter()
         self.deadline_misses = 0
         self.misses: list[tuple[float, float]] = []  # (emitted at, late by), the first ``max_listed``
-        self.max_listed = 100
+        self.max_listed = 10_000
         self.t_start: float | None = None
         self._last_emit: float | None = None
 
