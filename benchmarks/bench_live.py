@@ -145,7 +145,6 @@ def main(argv=None) -> None:
     probe.start()
     sinks = (BvhSink(tmp / "avatar.bvh"), TableSink(tmp / "decisions.csv"))
     received: list = []
-    sys.setswitchinterval(0.001)
     try:
         res = run_live(db, model, _Wrapped.make(opener, received), sinks=sinks)
     finally:

@@ -164,8 +164,6 @@ def run(args: argparse.Namespace) -> int:
         from ..live.loop import raise_priority
 
         print(f"priority: {raise_priority()}", flush=True)
-    switch = sys.getswitchinterval()
-    sys.setswitchinterval(0.001)  # the loop waits for the GIL at most ~1 ms behind an output's thread
     stop = threading.Event()
     result: dict = {}
 
@@ -197,7 +195,6 @@ def run(args: argparse.Namespace) -> int:
                 write_text(args.report, json.dumps(r.summary, indent=1))
         finally:
             signal.signal(signal.SIGINT, previous)
-            sys.setswitchinterval(switch)
     r = result.get("r")
     if r is None:
         return 130

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import logging
 import queue
+import sys
 import threading
 import time
 from collections import deque
@@ -239,7 +240,8 @@ def _pull(reader: _Reader, waiting: deque) -> bool:
 
 def run_live(db, model, source, *, params: C.ControllerParams | None = None,
              loop_params: S.LoopParams | None = None, sinks: tuple[Sink, ...] = (), duration: float | None = None,
-             stop: threading.Event | None = None, keep_records: bool = True, clock=time.monotonic) -> LiveResult:
+             stop: threading.Event | None = None, keep_records: bool = True, clock=time.monotonic,
+             switch_interval: float | None = 0.001) -> LiveResult:
     """Run the controller live on ``source`` until it ends (or ``duration`` s, ``stop``, Ctrl-C).
 
     ``db``, ``model``, ``params``: as :func:`footsee.controller.initial_state`.
@@ -248,7 +250,11 @@ def run_live(db, model, source, *, params: C.ControllerParams | None = None,
     takes seconds; a stream connected before would queue up meanwhile).
     The frames go to ``sinks`` at their due times (wall clock ``clock``);
     ``keep_records`` keeps every decision and gap in the result (the report
-    counts them either way). Returns a :class:`LiveResult`.
+    counts them either way). ``switch_interval``: the interpreter's thread
+    switch interval during the session (:func:`sys.setswitchinterval`; None
+    leaves it): with 1 ms the loop waits at most about that long for the
+    GIL behind an output's or a view's thread (the default is 5 ms). Returns
+    a :class:`LiveResult`.
     """
     lp = loop_params or S.LoopParams()
     ctl = C.initial_state(db, model, params)
@@ -265,6 +271,9 @@ def run_live(db, model, source, *, params: C.ControllerParams | None = None,
     stop = stop or threading.Event()
     started: list[Sink] = []
     reader = _Reader(source, lp.input_queue, stats)
+    switch = sys.getswitchinterval()
+    if switch_interval is not None:
+        sys.setswitchinterval(float(switch_interval))
     t_wall, t_cpu = clock(), time.process_time()
     stats.t_start = t_wall
     ended = "interrupt"
@@ -293,6 +302,7 @@ def run_live(db, model, source, *, params: C.ControllerParams | None = None,
             except Exception as exc:  # noqa: BLE001
                 log.error("%s: close failed: %s", s.name, exc)
         reader.thread.join(2.0)
+        sys.setswitchinterval(switch)
     wall, cpu = clock() - t_wall, time.process_time() - t_cpu
     src = {"name": source.name, **dict(source.counts), "error": reader.error}
     summary = stats.summary(wall, cpu, timing.k, timing.pad_rate, source.speed,
