@@ -18,6 +18,7 @@ dependencies:
   - tqdm>=4.66
   - imageio>=2.31
   - imageio-ffmpeg>=0.4.9
+  - pillow>=10
   - pyserial>=3.5
   - pyzmq>=25  # the experiments extra (benchmarks/bench_transport.py)
   - pytest>=8
@@ -28,5 +29,7 @@ dependencies:
   - pip:
       - dtaidistance>=2.3
       - nbmake>=1.5
+      - voila>=0.5
+      - playwright>=1.40
       - jiku-data>=0.1.16
       - -e .

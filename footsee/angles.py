@@ -6,6 +6,11 @@ skeleton, retargeted HDM05 or Bandai takes):
 
 * knee flexion: angle between thigh (hip -> knee) and shank (knee -> ankle),
   0 when straight, positive when bent;
+* ankle flexion: how much the angle between the shank (ankle -> knee) and the
+  foot (ankle -> toe joint) has closed from the skeleton's rest pose (its
+  offsets, every rotation the identity), positive in dorsiflexion (toes toward
+  the shin), negative in plantarflexion: 0 in the rest pose, whatever height
+  the skeleton's toe joint has above the sole;
 * hip flexion-extension, abduction-adduction and axial rotation: the thigh in
   the pelvis frame (lateral axis from the right to the left hip, up from the
   hips' midpoint to the spine, forward = lateral x up); flexion positive
@@ -18,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["pelvis_frame", "knee_flexion", "hip_angles", "leg_angles"]
+__all__ = ["pelvis_frame", "knee_flexion", "ankle_flexion", "hip_angles", "leg_angles"]
 
 
 def _unit(v):
@@ -47,6 +52,28 @@ def knee_flexion(positions: np.ndarray, skeleton, side: str) -> np.ndarray:
     a = positions[:, skeleton.role("ankle", side)]
     u, v = _unit(k - h), _unit(a - k)
     return np.arccos(np.clip(np.sum(u * v, axis=-1), -1.0, 1.0))
+
+
+def _shank_foot_angle(knee, ankle, toe) -> np.ndarray:
+    u, v = _unit(knee - ankle), _unit(toe - ankle)
+    return np.arccos(np.clip(np.sum(u * v, axis=-1), -1.0, 1.0))
+
+
+def ankle_flexion(positions: np.ndarray, skeleton, side: str) -> np.ndarray:
+    """Ankle flexion ``(T,)``: the rest pose's shank-foot angle minus this one, positive in dorsiflexion."""
+    kj, aj, tj = (skeleton.role(r, side) for r in ("knee", "ankle", "toe"))
+    rp = _rest_positions(skeleton)
+    rest = float(_shank_foot_angle(rp[kj], rp[aj], rp[tj]))
+    return rest - _shank_foot_angle(positions[:, kj], positions[:, aj], positions[:, tj])
+
+
+def _rest_positions(skeleton) -> np.ndarray:
+    """Joint positions ``(J, 3)`` of the rest pose (every rotation the identity): the offsets summed down the tree."""
+    off = np.asarray(skeleton.offsets, dtype=float)
+    pos = np.zeros_like(off)
+    for j, p in enumerate(skeleton.parents):  # parents come before their children
+        pos[j] = off[j] + (pos[p] if p >= 0 else 0.0)
+    return pos
 
 
 def hip_angles(positions: np.ndarray, skeleton, side: str):
@@ -87,4 +114,5 @@ def leg_angles(motion, side: str) -> dict[str, np.ndarray]:
         "hip flexion": np.degrees(flex),
         "hip abduction": np.degrees(abd),
         "hip rotation": np.degrees(rot),
+        "ankle flexion": np.degrees(ankle_flexion(pos, motion.skeleton, side)),
     }
