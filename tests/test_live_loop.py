@@ -187,6 +187,7 @@ def test_the_avatar_stream_carries_every_frame_and_decision(db, model, take, off
     snap = SnapshotSink()
     res = run_live(db, model, ReplaySource(take.pressure, speed=4.0), loop_params=GENEROUS, sinks=(sink, snap))
     assert done.wait(10.0)
+    assert sink.address[0] == "127.0.0.1"  # localhost unless a host is given (footsee live --bind)
     out = wire.Decoder("avatar", wire.AVATAR).feed(bytes(got))
     frames = [r for r in out if isinstance(r, wire.AvatarFrameRecord)]
     events = [r.data for r in out if isinstance(r, wire.EventRecord)]

@@ -316,7 +316,8 @@ class AvatarStreamSink(Sink):
 class Snapshot:
     """What a live view shows: the latest output ``frame``, the ``pressure`` of the pad frame it shows
     (None if that slot was missing), that frame's ``activity`` and the ``threshold``, the frames
-    emitted so far (``n``) and when (``time.monotonic()``)."""
+    emitted so far (``n``), when (``time.monotonic()``), and ``history``: ``(pad frame, activity)``
+    of the recent pad frames up to the one shown."""
 
     frame: C.OutputFrame
     pressure: np.ndarray | None
@@ -324,6 +325,7 @@ class Snapshot:
     threshold: float
     n: int
     at: float
+    history: tuple = ()
 
 
 class SnapshotSink(Sink):
@@ -331,7 +333,7 @@ class SnapshotSink(Sink):
 
     name = "view"
 
-    def __init__(self, history: int = 64) -> None:
+    def __init__(self, history: int = 128) -> None:
         super().__init__()
         self._lock = threading.Lock()
         self._pads: dict[int, tuple] = {}
@@ -350,7 +352,8 @@ class SnapshotSink(Sink):
         with self._lock:
             self.n += len(block)
             frame, act = self._pads.get(f.pad_frame, (None, None))
-            self._latest = Snapshot(f, frame, act, self.info.threshold, self.n, time.monotonic())
+            hist = tuple((s, a) for s, (_, a) in sorted(self._pads.items()) if s <= f.pad_frame and a is not None)
+            self._latest = Snapshot(f, frame, act, self.info.threshold, self.n, time.monotonic(), hist)
 
     def take(self) -> Snapshot | None:
         with self._lock:

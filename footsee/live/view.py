@@ -67,9 +67,10 @@ class LiveView:
         (self._act_line,) = self.ax_act.plot([], [], color=(0.2, 0.35, 0.7), linewidth=1.2)
         self.ax_act.axhline(info.threshold, color=(0.8, 0.2, 0.2), linewidth=0.8, linestyle="--")
         self.ax_act.set_xlim(-history, 0.0)
-        self.ax_act.set_ylim(0.0, 3.0 * info.threshold)
+        self.ax_act.set_yscale("log")  # actions score 10-100 x the threshold, quiet standing below it
+        self.ax_act.set_ylim(info.threshold / 10.0, 10.0 * info.threshold)
         self.ax_act.set_xlabel("s (avatar time)", fontsize=7)
-        self.ax_act.set_ylabel("activity", fontsize=7)
+        self.ax_act.set_ylabel("activity (log)", fontsize=7)
         self.ax_act.tick_params(labelsize=6)
         self._shown: tuple | None = None
 
@@ -84,13 +85,16 @@ class LiveView:
         pos = fk_arrays(self.info.skeleton, f.quats, f.root)
         update_stick(self._stick, pos)
         t = f.pad_frame / self.info.pad_rate
+        for slot, act in snap.history:  # every pad frame since the last view, not just the one shown
+            if not self._hist or self._hist[-1][0] < slot / self.info.pad_rate:
+                self._hist.append((slot / self.info.pad_rate, act))
         if snap.activity is not None and (not self._hist or self._hist[-1][0] < t):
             self._hist.append((t, snap.activity))
         if self._hist:
             h = np.array(self._hist)
-            self._act_line.set_data(h[:, 0] - t, h[:, 1])
-            top = max(3.0 * self.info.threshold, float(h[:, 1].max()) * 1.1)
-            self.ax_act.set_ylim(0.0, top)
+            floor = self.info.threshold / 10.0
+            self._act_line.set_data(h[:, 0] - t, np.maximum(h[:, 1], floor))
+            self.ax_act.set_ylim(floor, max(10.0 * self.info.threshold, float(h[:, 1].max()) * 1.5))
         act = "" if snap.activity is None else f", activity {snap.activity:.1f} (threshold {snap.threshold:.1f})"
         self.ax_pad.set_title(f"pad frame {f.pad_frame}" + (" (missing)" if snap.pressure is None else ""), fontsize=8)
         self._title.set_text(f"{f.label}  [{f.mode}: {f.source}]  t = {t:.2f} s{act}")
