@@ -1,7 +1,7 @@
 """FootSee live against the wall clock: deadline misses, end-to-end latency, jitter and CPU of the live loop.
 
 Run as ``python benchmarks/bench_live.py [--seconds 60] [--speed 1] [--faults SPEC] [--tcp] [--realtime]``
-(``--seconds 600`` for the issue's 10 minutes).
+(``--seconds 600`` for the 10 minutes of the goals).
 
 The default database of :mod:`footsee.synth.sessions` and its four test
 sessions (another performer), played back to back as one recording at its
@@ -11,7 +11,7 @@ over 127.0.0.1 in the wire format (``--faults`` injects drops, late frames,
 ...). The loop (:func:`footsee.live.run_live`) drives the controller
 (:func:`footsee.pipeline.model_from_database`, the CLI's default model) and
 emits the 60 Hz frames to a BVH file and the decision log, as
-``footsee live --out --log`` does. Printed, as the issue's goals list them:
+``footsee live --out --log`` does. Printed, in the order of the live goals (README):
 
 * deadline misses (an output frame more than half a 60 Hz period late);
 * end-to-end latency, from a pad frame's start to its first avatar frame
