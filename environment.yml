@@ -22,6 +22,8 @@ dependencies:
   - pillow>=10
   - dask>=2024.1
   - distributed>=2024.1  # footsee sweep
+  - pyserial>=3.5
+  - pyzmq>=25  # the experiments extra (benchmarks/bench_transport.py)
   - pytest>=8
   - pytest-xdist>=3.5
   - hypothesis>=6.100

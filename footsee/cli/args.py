@@ -48,6 +48,10 @@ LIMITS: dict[str, tuple[float, float, str]] = {
     "virtual": (0, 64, "virtual performers"),
     "minutes": (0, 600, "minutes"),
     "seconds": (1, 3600, "s"),
+    "port": (0, 65535, ""),
+    "speed": (1e-3, 1e3, "(x real time)"),
+    "duration": (1e-3, 1e7, "s"),
+    "wait": (0.0, 1e7, "s"),
 }
 
 
