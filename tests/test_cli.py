@@ -69,6 +69,7 @@ def _usage_error(argv, capsys, *words) -> str:
 def no_work(monkeypatch):
     """Replace the commands' work with a function that fails the test if it is called."""
     import footsee.controller
+    import footsee.learned.pipeline  # binds model_from_database at import: imported here, before the patch
     import footsee.pipeline
     import footsee.synth.sessions
 
@@ -77,6 +78,7 @@ def no_work(monkeypatch):
 
     monkeypatch.setattr(footsee.controller, "run", forbidden)
     monkeypatch.setattr(footsee.pipeline, "model_from_database", forbidden)
+    monkeypatch.setattr(footsee.learned.pipeline, "model_from_database", forbidden)
     monkeypatch.setattr(footsee.synth.sessions, "ensure_default", forbidden)
     monkeypatch.setattr("footsee.demo.run_demo", forbidden)
 

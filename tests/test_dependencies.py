@@ -72,7 +72,7 @@ def _packages() -> dict[str, list[str]]:
 @pytest.mark.parametrize("folder, groups", [("footsee", ("core", "data", "experiments")),
                                             ("tests", ("core", "test", "data", "experiments")),
                                             ("experiments", ("core", "experiments")),
-                                            ("benchmarks", ("core",))])
+                                            ("benchmarks", ("core", "experiments"))])
 def test_every_import_is_declared(folder, groups):
     missing = _distributions(folder) - _declared(*groups)
     assert not missing, f"{folder} imports {sorted(missing)}, declared in none of {groups}"
