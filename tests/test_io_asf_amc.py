@@ -11,7 +11,7 @@ import re
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from footsee.errors import FormatError
@@ -390,6 +390,7 @@ def test_fuzz_asf(tmp_path, ops):
 
 @_fuzz
 @given(ops=_ops, crlf=st.booleans())
+@example(ops=[("drop", 0, ""), ("token", 3, "00100000")], crlf=False)  # parses, then refused as implausible
 def test_fuzz_amc(tmp_path, ops, crlf):
     sk = read_asf(_write(tmp_path / "t.asf", ASF))
     text = _mutate(AMC, ops)
@@ -399,7 +400,13 @@ def test_fuzz_amc(tmp_path, ops, crlf):
         m = read_amc(path, sk)
     except FormatError as e:
         assert "fuzz.amc" in str(e)
-        assert asf_amc._parse_fast(raw, sk) is None  # the fast path never accepts what the slow one rejects
+        fast = asf_amc._parse_fast(raw, sk)
+        if fast is not None:  # the fast path parsed it: the slow one parses the same, and the plausibility check refuses
+            slow = asf_amc._parse_slow(raw, sk, path)
+            for k in slow[0]:
+                np.testing.assert_array_equal(fast[0][k], slow[0][k])
+            with pytest.raises(FormatError):
+                asf_amc._check_values(fast[0], sk, path)
         return
     assert np.all(np.isfinite(m.quats())) and np.all(np.isfinite(m.root_positions))
     fast = asf_amc._parse_fast(raw, sk)
