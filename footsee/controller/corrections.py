@@ -167,7 +167,8 @@ def _corrected(session: Session, clip: Clip, c, foot: int, t0: int, touchdown: i
     try:
         res = correct_step(clip.motion(kin.skeleton, t.rate, w0, touchdown + 1), c, _FEET[foot], t0 - w0,
                            touchdown - w0, com_check=False)
-    except Exception:  # noqa: BLE001 - an online loop must not stop: a failed solve leaves the step as it is
+    except (ValueError, ArithmeticError):  # a solve that fails on its input (ValidationError, LinAlgError, ...)
+        # leaves the step as it is: an online loop must not stop; a programming error still surfaces
         return None, None
     q = np.array(clip.quats)
     q[w0:touchdown + 1] = res.motion.quats()
