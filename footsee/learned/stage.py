@@ -304,14 +304,4 @@ def finish(state: LearnedState) -> tuple[LearnedState, tuple[Event, ...]]:
 
 def recognize(labeller: Labeller, features, params: RecognitionParams | None = None) -> list[Event]:
     """Batch path: every event of a feature stream (T, D), identical to streaming + :func:`finish`."""
-    x = np.asarray(features, dtype=float)
-    if x.ndim != 2:
-        raise ValidationError(f"features must be (T, D), got shape {x.shape}")
-    state = initial_state(labeller, params)
-    out: list[Event] = []
-    for row in x:
-        state, ev = step(state, row)
-        out.extend(ev)
-    state, ev = finish(state)
-    out.extend(ev)
-    return out
+    return _stream.run_stream(lambda: initial_state(labeller, params), step, finish, features)

@@ -23,6 +23,7 @@ ends that stream. :func:`open_source` builds a source from its text form
 
 from __future__ import annotations
 
+import abc
 import logging
 import socket
 import threading
@@ -59,7 +60,7 @@ class PadFrame:
     seq: int
 
 
-class PadSource:
+class PadSource(abc.ABC):
     """The interface: ``spec``, ``speed`` (1 for a live pad), ``name``, ``counts``; iterate for frames; ``close``."""
 
     spec: PadSpec
@@ -70,8 +71,9 @@ class PadSource:
         self.counts = {"frames": 0, "errors": 0}
         self._closed = threading.Event()
 
+    @abc.abstractmethod
     def __iter__(self):
-        raise NotImplementedError
+        """The timestamped frames, as :class:`PadFrame` s, until the source ends or is closed."""
 
     def close(self) -> None:
         """Stop the iteration (from any thread) and release what the source holds."""

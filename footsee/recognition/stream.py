@@ -22,7 +22,7 @@ from .onset import onset_step
 from .params import MODEL_FIELDS, RecognitionParams
 from .state import RecognizerState, history_length
 
-__all__ = ["RecognizerState", "initial_state", "step", "finish", "recognize"]
+__all__ = ["RecognizerState", "initial_state", "step", "finish", "recognize", "run_stream"]
 
 
 def initial_state(model: RecognitionModel, params: RecognitionParams | None = None) -> RecognizerState:
@@ -107,16 +107,25 @@ def finish(state: RecognizerState) -> tuple[RecognizerState, tuple[Event, ...]]:
     return state, tuple(events)
 
 
-def recognize(model: RecognitionModel, features, params: RecognitionParams | None = None) -> list[Event]:
-    """Batch path: all events for a whole feature stream (T, D), identical to streaming + :func:`finish`."""
+def run_stream(start, step_fn, finish_fn, features) -> list[Event]:
+    """Every event of a feature stream (T, D): ``start()``'s state through ``step_fn`` row by row, then ``finish_fn``.
+
+    The batch path of any streaming recognizer built on this one (the
+    features are checked before ``start`` builds the state).
+    """
     x = np.asarray(features, dtype=float)
     if x.ndim != 2:
         raise ValidationError(f"features must be (T, D), got shape {x.shape}")
-    state = initial_state(model, params)
+    state = start()
     out: list[Event] = []
     for row in x:
-        state, ev = step(state, row)
+        state, ev = step_fn(state, row)
         out.extend(ev)
-    state, ev = finish(state)
+    state, ev = finish_fn(state)
     out.extend(ev)
     return out
+
+
+def recognize(model: RecognitionModel, features, params: RecognitionParams | None = None) -> list[Event]:
+    """Batch path: all events for a whole feature stream (T, D), identical to streaming + :func:`finish`."""
+    return run_stream(lambda: initial_state(model, params), step, finish, features)
